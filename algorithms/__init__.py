@@ -1,0 +1,1 @@
+"""Built-in algorithm plugins, registered through the ``benchsuite.algorithms`` entry points."""

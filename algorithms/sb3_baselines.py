@@ -1,0 +1,209 @@
+"""``td3`` and ``sac``: the stable-baselines3 implementations with RL Baselines3 Zoo settings.
+
+These are what the AEAP paper compared against. Config keys are stable-baselines3's own names,
+so ``--set learning_starts=100`` means the same for every algorithm. Defaults follow the Zoo's
+``td3.yml`` / ``sac.yml`` MuJoCo entries; per-environment Zoo overrides live in
+``algorithms/hyperparams/<algo>.yml``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import SAC, TD3, HerReplayBuffer
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.logger import KVWriter, Logger
+from stable_baselines3.common.noise import NormalActionNoise
+
+from benchsuite import AlgorithmPlugin, BuildContext, Capabilities, NonFiniteLossError, param
+
+HYPERPARAMS = Path(__file__).parent / "hyperparams"
+
+
+@dataclass(frozen=True)
+class HerConfig:
+    """Hindsight Experience Replay, used automatically on goal-conditioned tasks."""
+
+    n_sampled_goal: int = param(4, "Virtual goals sampled per real transition")
+    goal_selection_strategy: Literal["future", "final", "episode"] = param(
+        "future", "Where relabelled goals come from"
+    )
+
+
+@dataclass(frozen=True)
+class TD3Config:
+    """stable-baselines3 TD3 with the Zoo's MuJoCo hyperparameters (td3.yml)."""
+
+    learning_rate: float = param(1e-3, "Adam learning rate of actor and critics")
+    buffer_size: int = param(1_000_000, "Replay buffer capacity (transitions)")
+    learning_starts: int = param(10_000, "Uniform-random steps before learning starts")
+    batch_size: int = param(256, "Minibatch size")
+    tau: float = param(0.005, "Polyak coefficient of the target networks")
+    gamma: float = param(0.99, "Discount factor")
+    train_freq: int = param(1, "Environment steps between updates")
+    gradient_steps: int = param(1, "Gradient steps per update")
+    action_noise_std: float = param(0.1, "Gaussian exploration noise std (in [-1, 1] units)")
+    policy_delay: int = param(2, "Critic updates per actor update")
+    target_policy_noise: float = param(0.2, "Target policy smoothing noise std")
+    target_noise_clip: float = param(0.5, "Clip of the target policy noise")
+    net_arch: list[int] = param([400, 300], "Hidden layer sizes of actor and critics")
+    her: HerConfig = param(HerConfig(), "HER settings (goal-conditioned tasks only)")
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """stable-baselines3 SAC with the Zoo's MuJoCo hyperparameters (sac.yml)."""
+
+    learning_rate: float = param(3e-4, "Adam learning rate of actor, critics and temperature")
+    buffer_size: int = param(1_000_000, "Replay buffer capacity (transitions)")
+    learning_starts: int = param(10_000, "Uniform-random steps before learning starts")
+    batch_size: int = param(256, "Minibatch size")
+    tau: float = param(0.005, "Polyak coefficient of the target networks")
+    gamma: float = param(0.99, "Discount factor")
+    train_freq: int = param(1, "Environment steps between updates")
+    gradient_steps: int = param(1, "Gradient steps per update")
+    ent_coef: float | None = param(None, "Fixed entropy coefficient; null = auto-tuned")
+    ent_coef_init: float = param(1.0, "Initial value of the auto-tuned entropy coefficient")
+    target_entropy: float | None = param(None, "Entropy target; null = -dim(A)")
+    net_arch: list[int] = param([256, 256], "Hidden layer sizes of actor and critics")
+    her: HerConfig = param(HerConfig(), "HER settings (goal-conditioned tasks only)")
+
+
+class _LastValues(KVWriter):
+    """An SB3 logger output that keeps the last dumped values (losses for diagnostics)."""
+
+    def __init__(self) -> None:
+        self.values: dict[str, float] = {}
+
+    def write(self, key_values: dict[str, Any], key_excluded: dict, step: int = 0) -> None:
+        self.values = {k: float(v) for k, v in key_values.items() if isinstance(v, (int, float))}
+
+    def close(self) -> None:
+        pass
+
+
+class SB3Agent:
+    """Drives a stable-baselines3 off-policy model in chunks for the harness."""
+
+    def __init__(self, model: BaseAlgorithm) -> None:
+        self.model = model
+        self._writer = _LastValues()
+        model.set_logger(Logger(folder=None, output_formats=[self._writer]))
+
+    @property
+    def num_timesteps(self) -> int:
+        return int(self.model.num_timesteps)
+
+    def learn(self, n_steps: int) -> None:
+        self.model.learn(n_steps, reset_num_timesteps=False, log_interval=None)
+        self.model.logger.dump(self.model.num_timesteps)
+        for key, value in self._writer.values.items():
+            if key.startswith("train/") and "loss" in key and not np.isfinite(value):
+                raise NonFiniteLossError(f"{key} = {value} at step {self.num_timesteps}")
+
+    def act(self, obs: Any, deterministic: bool = True) -> np.ndarray:
+        action, _ = self.model.predict(obs, deterministic=deterministic)
+        return action
+
+    def diagnostics(self) -> dict[str, Any]:
+        losses = {
+            f"losses/{k.removeprefix('train/')}": v
+            for k, v in self._writer.values.items()
+            if k.startswith("train/") and k != "train/n_updates"
+        }
+        return {"active_actors": 1, **losses}
+
+    def pop_events(self) -> list[dict[str, Any]]:
+        return []
+
+    def save(self, directory: Path) -> None:
+        # The whole model is pickled: networks, optimizers, replay buffer, action noise, the
+        # wrapped training env and SB3's own counters (`_last_obs`, episode bookkeeping), so a
+        # resumed run continues exactly where it stopped.
+        torch.save(self.model, directory / "sb3_model.pt")
+
+    def load(self, directory: Path) -> None:
+        self.model = torch.load(directory / "sb3_model.pt", weights_only=False)
+        self.model.set_logger(Logger(folder=None, output_formats=[self._writer]))
+
+
+def _common_kwargs(config: TD3Config | SACConfig, env: gym.Env, ctx: BuildContext) -> dict:
+    kwargs: dict[str, Any] = dict(
+        policy="MultiInputPolicy" if ctx.env_info.goal_conditioned else "MlpPolicy",
+        env=env,
+        learning_rate=config.learning_rate,
+        buffer_size=config.buffer_size,
+        learning_starts=config.learning_starts,
+        batch_size=config.batch_size,
+        tau=config.tau,
+        gamma=config.gamma,
+        train_freq=config.train_freq,
+        gradient_steps=config.gradient_steps,
+        policy_kwargs=dict(net_arch=list(config.net_arch)),
+        seed=ctx.seed,
+        device=ctx.device,
+        verbose=0,
+    )
+    if ctx.env_info.goal_conditioned:
+        kwargs["replay_buffer_class"] = HerReplayBuffer
+        kwargs["replay_buffer_kwargs"] = dict(
+            n_sampled_goal=config.her.n_sampled_goal,
+            goal_selection_strategy=config.her.goal_selection_strategy,
+        )
+    return kwargs
+
+
+def build_td3(config: TD3Config, env: gym.Env, ctx: BuildContext) -> SB3Agent:
+    """An SB3 TD3 model on ``env`` with ``config``."""
+    dim = ctx.env_info.action_dim
+    noise = None
+    if config.action_noise_std > 0:
+        noise = NormalActionNoise(np.zeros(dim), config.action_noise_std * np.ones(dim))
+    model = TD3(
+        **_common_kwargs(config, env, ctx),
+        action_noise=noise,
+        policy_delay=config.policy_delay,
+        target_policy_noise=config.target_policy_noise,
+        target_noise_clip=config.target_noise_clip,
+    )
+    return SB3Agent(model)
+
+
+def build_sac(config: SACConfig, env: gym.Env, ctx: BuildContext) -> SB3Agent:
+    """An SB3 SAC model on ``env`` with ``config``."""
+    ent_coef: str | float = (
+        config.ent_coef if config.ent_coef is not None else f"auto_{config.ent_coef_init}"
+    )
+    target_entropy: str | float = (
+        config.target_entropy if config.target_entropy is not None else "auto"
+    )
+    model = SAC(
+        **_common_kwargs(config, env, ctx), ent_coef=ent_coef, target_entropy=target_entropy
+    )
+    return SB3Agent(model)
+
+
+_CAPS = Capabilities(action_spaces=("box",), goal_conditioned=True, ensemble=False)
+
+TD3_PLUGIN = AlgorithmPlugin(
+    name="td3",
+    description="TD3 (stable-baselines3, Zoo MuJoCo hyperparameters)",
+    config_cls=TD3Config,
+    build=build_td3,
+    capabilities=_CAPS,
+    env_overrides_file=HYPERPARAMS / "td3.yml",
+)
+
+SAC_PLUGIN = AlgorithmPlugin(
+    name="sac",
+    description="SAC (stable-baselines3, Zoo MuJoCo hyperparameters)",
+    config_cls=SACConfig,
+    build=build_sac,
+    capabilities=_CAPS,
+    env_overrides_file=HYPERPARAMS / "sac.yml",
+)

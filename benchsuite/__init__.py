@@ -1,0 +1,30 @@
+"""benchsuite: a benchmark suite for continuous-control deep RL.
+
+The core knows no algorithm or environment by name: plugins register through the entry-point
+groups ``benchsuite.algorithms`` and ``benchsuite.envs``. The small public API that plugins use
+is re-exported here.
+"""
+
+from benchsuite.config import param
+from benchsuite.errors import NonFiniteLossError, UserError
+from benchsuite.plugins import (
+    Agent,
+    AlgorithmPlugin,
+    BuildContext,
+    Capabilities,
+    EnvInfo,
+    EnvPlugin,
+)
+
+__all__ = [
+    "Agent",
+    "AlgorithmPlugin",
+    "BuildContext",
+    "Capabilities",
+    "EnvInfo",
+    "EnvPlugin",
+    "NonFiniteLossError",
+    "UserError",
+    "param",
+]
+__version__ = "0.1.0"

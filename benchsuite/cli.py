@@ -1,0 +1,236 @@
+"""The ``bench`` command line: run, list, show, report."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+import yaml
+from rich.console import Console
+from rich.table import Table
+
+from benchsuite import registry
+from benchsuite.config import field_help, parse_assignment, to_dict
+from benchsuite.errors import UserError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, help=__doc__)
+console = Console()
+err_console = Console(stderr=True)
+
+
+def _csv(value: str | None) -> list[str] | None:
+    if value is None:
+        return None
+    return [item.strip() for item in value.split(",") if item.strip()]
+
+
+def _int_csv(value: str | None) -> list[int] | None:
+    items = _csv(value)
+    if items is None:
+        return None
+    try:
+        return [int(item) for item in items]
+    except ValueError:
+        raise UserError(f"--seed-list expects comma-separated integers, got '{value}'") from None
+
+
+@app.command()
+def run(
+    experiment_file: Annotated[Path | None, typer.Argument(help="Experiment YAML file")] = None,
+    algo: Annotated[str | None, typer.Option(help="Algorithms, comma-separated")] = None,
+    env: Annotated[str | None, typer.Option(help="Environment ids, comma-separated")] = None,
+    seeds: Annotated[int | None, typer.Option(help="Run seeds 0..N-1")] = None,
+    seed_list: Annotated[str | None, typer.Option(help="Explicit seeds, e.g. 3,5")] = None,
+    steps: Annotated[int | None, typer.Option(help="Environment steps per run")] = None,
+    eval_every: Annotated[int | None, typer.Option(help="Steps between evaluations")] = None,
+    eval_episodes: Annotated[int | None, typer.Option(help="Episodes per evaluation")] = None,
+    checkpoint_every: Annotated[int | None, typer.Option(help="Steps between checkpoints")] = None,
+    out: Annotated[str | None, typer.Option(help="Results root (default results/)")] = None,
+    experiment: Annotated[str | None, typer.Option(help="Experiment folder name")] = None,
+    set_: Annotated[
+        list[str] | None,
+        typer.Option("--set", help="KEY=VALUE config override (repeatable; algo.KEY for one)"),
+    ] = None,
+    preset: Annotated[str | None, typer.Option(help="Algorithm preset")] = None,
+    workers: Annotated[int | None, typer.Option(help="Parallel runs (default: core count)")] = None,
+    retry_failed: Annotated[bool, typer.Option(help="Re-run runs that failed before")] = False,
+) -> None:
+    """Run the grid algorithms x environments x seeds; skip finished runs, resume others."""
+    from benchsuite.experiment import build_experiment, expand, load_experiment_file
+
+    file_fields = load_experiment_file(experiment_file) if experiment_file else {}
+    assignments = dict(parse_assignment(item) for item in set_ or [])
+    cli_fields: dict[str, Any] = dict(
+        algo=_csv(algo),
+        env=_csv(env),
+        seeds=seeds,
+        seed_list=_int_csv(seed_list),
+        steps=steps,
+        eval_every=eval_every,
+        eval_episodes=eval_episodes,
+        checkpoint_every=checkpoint_every,
+        out=out,
+        experiment=experiment,
+        preset=preset,
+        workers=workers,
+        set=assignments,
+    )
+    exp = build_experiment(file_fields, cli_fields)
+    specs = expand(exp)
+    raise typer.Exit(_run_grid(specs, exp.workers, retry_failed))
+
+
+def _run_grid(specs: list, workers: int | None, retry_failed: bool) -> int:
+    from benchsuite import ledger
+    from benchsuite.executors.local import run_local
+    from benchsuite.progress import ProgressView
+
+    planned = ledger.plan(specs)
+    todo = [
+        p.spec
+        for p in planned
+        if p.state in (ledger.NEW, ledger.INTERRUPTED)
+        or (p.state == ledger.FAILED and retry_failed)
+    ]
+    done = sum(p.state == ledger.DONE for p in planned)
+    failed_skipped = sum(p.state == ledger.FAILED and not retry_failed for p in planned)
+    console.print(
+        f"{len(specs)} runs: {len(todo)} to run, {done} already done"
+        + (f", {failed_skipped} failed before (use --retry-failed)" if failed_skipped else "")
+    )
+    if not todo:
+        return 0
+    workers = workers or os.cpu_count() or 1
+    with ProgressView(todo, console) as view:
+        results = run_local(todo, min(workers, len(todo)), on_tick=view.tick)
+    failures = {rid: s for rid, s in results.items() if s.get("status") != "done"}
+    for spec in todo:
+        if spec.run_id in failures:
+            f = failures[spec.run_id].get("failure") or {}
+            err_console.print(
+                f"[red]failed[/red] {spec.label}: {f.get('kind')}: {f.get('message')}"
+                f" (see {spec.run_dir / 'log.txt'})"
+            )
+    console.print(
+        f"{len(todo) - len(failures)} of {len(todo)} runs finished"
+        + (f", {len(failures)} failed" if failures else "")
+    )
+    return 1 if failures else 0
+
+
+@app.command("list")
+def list_() -> None:
+    """Registered algorithms (presets, capabilities) and environments."""
+    table = Table(title="Algorithms")
+    for column in ("name", "description", "presets", "actions", "goal/HER", "ensemble"):
+        table.add_column(column)
+    for name, plugin in registry.algorithms().items():
+        caps = plugin.capabilities
+        table.add_row(
+            name,
+            plugin.description,
+            ", ".join(plugin.presets) or "-",
+            ",".join(caps.action_spaces),
+            "yes" if caps.goal_conditioned else "no",
+            "yes" if caps.ensemble else "no",
+        )
+    console.print(table)
+    envs = Table(title="Environments")
+    for column in ("id", "family", "version", "plugin"):
+        envs.add_column(column)
+    for plugin in registry.env_plugins():
+        for env_id in plugin.listed_ids():
+            task_family, version = _family_and_version(plugin, env_id)
+            envs.add_row(env_id, task_family, version, plugin.name)
+    console.print(envs)
+    console.print("Any other registered Gymnasium id works too (generic adapter).")
+
+
+def _family_and_version(plugin: Any, env_id: str) -> tuple[str, str]:
+    try:
+        info = plugin.info(env_id)
+    except Exception as exc:  # noqa: BLE001 - a missing optional dependency must not hide the list
+        return f"unavailable ({type(exc).__name__})", "-"
+    return info.family, info.version or "-"
+
+
+@app.command()
+def show(
+    algo: Annotated[str, typer.Argument(help="Algorithm name")],
+    env: Annotated[str | None, typer.Option(help="Resolve for this environment id")] = None,
+    preset: Annotated[str | None, typer.Option(help="Apply this preset")] = None,
+) -> None:
+    """Print the resolved default config of ALGO as YAML (with each key's help)."""
+    plugin = registry.algorithm(algo)
+    config = plugin.resolve_config(env or "", preset) if env or preset else plugin.config_cls()
+    helps = field_help(plugin.config_cls)
+    text = yaml.safe_dump(to_dict(config), sort_keys=False)
+    console.print(f"# {plugin.name}: {plugin.description}", markup=False, highlight=False)
+    if plugin.presets:
+        console.print(f"# presets: {', '.join(plugin.presets)}", markup=False, highlight=False)
+    console.print(text, markup=False, highlight=False)
+    console.print("# keys:", markup=False, highlight=False)
+    for key, help_text in helps.items():
+        console.print(f"#   {key}: {help_text}", markup=False, highlight=False)
+
+
+@app.command()
+def report(
+    results: Annotated[Path, typer.Argument(help="Results folder")] = Path("results"),
+    format: Annotated[str, typer.Option(help="md | csv | latex | html")] = "md",  # noqa: A002
+    final: Annotated[str, typer.Option(help="last | best | lastK")] = "lastK",
+    last_k: Annotated[int, typer.Option(help="K for --final lastK")] = 3,
+    out: Annotated[Path | None, typer.Option(help="Output folder")] = None,
+    pair: Annotated[list[str] | None, typer.Option(help="A:B probability of improvement")] = None,
+    figures: Annotated[bool, typer.Option(help="Draw figures")] = True,
+) -> None:
+    """Tables and figures from a results folder."""
+    from benchsuite.report.command import report_command
+
+    if format not in ("md", "csv", "latex", "html"):
+        raise UserError(f"--format must be md, csv, latex or html, got '{format}'")
+    if final not in ("last", "best", "lastK"):
+        raise UserError(f"--final must be last, best or lastK, got '{final}'")
+    if last_k <= 0:
+        raise UserError(f"--last-k must be positive, got {last_k}")
+    pairs = []
+    for item in pair or []:
+        a, sep, b = item.partition(":")
+        if not sep or not a or not b:
+            raise UserError(f"--pair expects A:B, got '{item}'")
+        pairs.append((a, b))
+    code = report_command(
+        results,
+        fmt=format,
+        final=final,
+        last_k=last_k,
+        out=out,
+        pairs=pairs or None,
+        figures=figures,
+        console=console,
+    )
+    raise typer.Exit(code)
+
+
+def main() -> None:
+    """Console-script entry point: UserError -> message on stderr, exit status 2."""
+    try:
+        app(standalone_mode=False)
+    except UserError as exc:
+        err_console.print(f"[bold red]error:[/bold red] {exc}", highlight=False)
+        sys.exit(2)
+    except typer.Exit as exc:
+        sys.exit(exc.exit_code)
+    except (typer.Abort, KeyboardInterrupt):
+        err_console.print("aborted")
+        sys.exit(130)
+    except Exception as exc:  # click usage errors
+        import click
+
+        if isinstance(exc, click.ClickException):
+            exc.show()
+            sys.exit(exc.exit_code)
+        raise

@@ -1,0 +1,216 @@
+"""Typed algorithm configs: defaults in a dataclass, overrides by dotted key, strict types.
+
+Resolution order (later wins): dataclass defaults < per-environment overrides (Zoo style)
+< preset < experiment YAML < ``--set KEY=VALUE``. Every step goes through
+:func:`apply_overrides`, which rejects unknown keys and values of the wrong type.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import fnmatch
+import types
+import typing
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, Literal, Union, get_args, get_origin
+
+import yaml
+
+from benchsuite.errors import UserError
+
+
+def param(default: Any, help: str) -> Any:  # noqa: A002 - mirrors argparse's name
+    """A dataclass field with a default and a one-line help text (shown by ``bench show``)."""
+    if isinstance(default, (list, dict)):
+        value = default
+        return dataclasses.field(
+            default_factory=lambda: type(value)(value), metadata={"help": help}
+        )
+    if dataclasses.is_dataclass(default):
+        cls = type(default)
+        return dataclasses.field(default_factory=cls, metadata={"help": help})
+    return dataclasses.field(default=default, metadata={"help": help})
+
+
+def to_dict(config: Any) -> dict[str, Any]:
+    """A config dataclass as a plain nested dict (YAML/JSON friendly)."""
+    return dataclasses.asdict(config)
+
+
+def valid_keys(config_cls: type) -> list[str]:
+    """All dotted keys of a config dataclass, nested dataclasses expanded."""
+    keys: list[str] = []
+    hints = typing.get_type_hints(config_cls)
+    for f in dataclasses.fields(config_cls):
+        sub = hints[f.name]
+        if dataclasses.is_dataclass(sub):
+            keys.extend(f"{f.name}.{k}" for k in valid_keys(sub))
+        else:
+            keys.append(f.name)
+    return keys
+
+
+def field_help(config_cls: type) -> dict[str, str]:
+    """Dotted key -> help text."""
+    out: dict[str, str] = {}
+    hints = typing.get_type_hints(config_cls)
+    for f in dataclasses.fields(config_cls):
+        sub = hints[f.name]
+        if dataclasses.is_dataclass(sub):
+            out.update({f"{f.name}.{k}": v for k, v in field_help(sub).items()})
+        else:
+            out[f.name] = f.metadata.get("help", "")
+    return out
+
+
+def flatten(mapping: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested mapping -> {dotted.key: value}. Mappings under a key are expanded."""
+    out: dict[str, Any] = {}
+    for key, value in mapping.items():
+        dotted = f"{prefix}{key}"
+        if isinstance(value, Mapping) and value:
+            out.update(flatten(value, dotted + "."))
+        else:
+            out[dotted] = value
+    return out
+
+
+def parse_assignment(text: str) -> tuple[str, Any]:
+    """``"a.b=3"`` -> ``("a.b", 3)``; the value is read as YAML (so lists and bools work)."""
+    if "=" not in text:
+        raise UserError(f"--set expects KEY=VALUE, got '{text}'")
+    key, raw = text.split("=", 1)
+    key = key.strip()
+    if not key:
+        raise UserError(f"--set expects KEY=VALUE, got '{text}'")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else ""
+    except yaml.YAMLError as exc:
+        raise UserError(f"--set {key}: cannot parse value '{raw}': {exc}") from exc
+    return key, value
+
+
+def _type_name(tp: Any) -> str:
+    return getattr(tp, "__name__", None) or str(tp).replace("typing.", "")
+
+
+def coerce(value: Any, tp: Any, key: str) -> Any:
+    """Check ``value`` against the annotation ``tp``; convert where lossless (``1e6`` -> int)."""
+    origin = get_origin(tp)
+    if origin in (Union, types.UnionType):
+        options = get_args(tp)
+        if value is None and type(None) in options:
+            return None
+        errors = []
+        for option in options:
+            if option is type(None):
+                continue
+            try:
+                return coerce(value, option, key)
+            except UserError as exc:
+                errors.append(str(exc))
+        raise UserError(f"'{key}': {value!r} fits none of {_type_name(tp)}")
+    if origin is Literal:
+        choices = get_args(tp)
+        if value not in choices:
+            raise UserError(f"'{key}': {value!r} is not one of {', '.join(map(str, choices))}")
+        return value
+    if origin in (list, tuple):
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            value = [value]
+        if not isinstance(value, (list, tuple)):
+            raise UserError(f"'{key}' expects a list, got {value!r}")
+        (item_tp, *_) = get_args(tp) or (Any,)
+        return [coerce(v, item_tp, key) for v in value]
+    if tp is Any:
+        return value
+    if tp is bool:
+        if isinstance(value, bool):
+            return value
+        raise UserError(f"'{key}' expects true or false, got {value!r}")
+    if tp is int:
+        if isinstance(value, str):
+            try:
+                value = float(value)
+            except ValueError:
+                raise UserError(f"'{key}' expects an integer, got {value!r}") from None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+            raise UserError(f"'{key}' expects an integer, got {value!r}")
+        return int(value)
+    if tp is float:
+        if isinstance(value, str):
+            try:
+                return float(value)
+            except ValueError:
+                raise UserError(f"'{key}' expects a number, got {value!r}") from None
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise UserError(f"'{key}' expects a number, got {value!r}")
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise UserError(f"'{key}' expects a string, got {value!r}")
+        return value
+    if tp is dict or origin is dict:
+        if not isinstance(value, Mapping):
+            raise UserError(f"'{key}' expects a mapping, got {value!r}")
+        return dict(value)
+    raise UserError(f"'{key}': unsupported config type {_type_name(tp)}")
+
+
+def apply_overrides(config: Any, overrides: Mapping[str, Any], source: str) -> Any:
+    """A copy of ``config`` with dotted-key ``overrides`` applied, each checked for type.
+
+    ``source`` names where the overrides came from (for the error message).
+    """
+    flat = flatten(overrides)
+    keys = valid_keys(type(config))
+    for key, value in flat.items():
+        if key not in keys:
+            import difflib
+
+            close = difflib.get_close_matches(key, keys, n=1)
+            hint = f" Did you mean '{close[0]}'?" if close else ""
+            raise UserError(
+                f"Unknown config key '{key}' ({source}).{hint} Valid keys: {', '.join(keys)}"
+            )
+        try:
+            config = _replace_dotted(config, key.split("."), value)
+        except UserError as exc:
+            raise UserError(f"{exc} ({source})") from None
+    return config
+
+
+def _replace_dotted(config: Any, path: list[str], value: Any) -> Any:
+    hints = typing.get_type_hints(type(config))
+    head, *rest = path
+    if rest:
+        return dataclasses.replace(
+            config, **{head: _replace_dotted(getattr(config, head), rest, value)}
+        )
+    return dataclasses.replace(config, **{head: coerce(value, hints[head], head)})
+
+
+def from_dict(config_cls: type, data: Mapping[str, Any]) -> Any:
+    """Rebuild a config from :func:`to_dict` output (strictly checked)."""
+    return apply_overrides(config_cls(), data, "saved config")
+
+
+def load_env_overrides(path: Path, env_id: str) -> dict[str, Any]:
+    """Per-environment overrides from a Zoo-style YAML file: ``{env_id_or_glob: {key: value}}``.
+
+    Glob patterns (``Fetch*``) apply first in file order, then an exact id match on top.
+    """
+    if not path.exists():
+        return {}
+    table = yaml.safe_load(path.read_text()) or {}
+    merged: dict[str, Any] = {}
+    for pattern, values in table.items():
+        if (
+            pattern != env_id
+            and any(c in pattern for c in "*?[")
+            and fnmatch.fnmatch(env_id, pattern)
+        ):
+            merged.update(flatten(values or {}))
+    merged.update(flatten(table.get(env_id) or {}))
+    return merged

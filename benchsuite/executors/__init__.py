@@ -1,0 +1,1 @@
+"""Executors hand runs to processes (local pool) or to a cluster; all call harness.execute."""

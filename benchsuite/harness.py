@@ -1,0 +1,271 @@
+"""One run: build env and agent, train in chunks, evaluate, log, checkpoint, summarise.
+
+The harness drives every algorithm the same way (DESIGN.md, "One run"); algorithms own only
+their networks and updates. Evaluation is identical for all of them: a separate env seeded
+apart, the deterministic policy, ``eval_episodes`` episodes every ``eval_every`` steps, each
+evaluation on fresh, reproducible episode seeds.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import resource
+import socket
+import time
+import traceback
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from benchsuite import checkpoint, registry
+from benchsuite.checkpoint import HarnessState
+from benchsuite.config import from_dict
+from benchsuite.errors import NonFiniteLossError
+from benchsuite.fingerprint import fingerprint
+from benchsuite.plugins import Agent, BuildContext, find_env_diagnostics
+from benchsuite.results import (
+    CHECKPOINT_DIR,
+    EVENTS_FILE,
+    LOG_FILE,
+    METRICS_FILE,
+    STATUS_FILE,
+    SUMMARY_FILE,
+    JsonlSink,
+    RunSpec,
+    read_config,
+    read_jsonl,
+    write_config,
+    write_json,
+)
+
+EVAL_SEED_OFFSET = 1_000_003
+"""The evaluation env's seeds start this far from the training seed (seeded apart)."""
+
+
+@dataclass(frozen=True)
+class EvalResult:
+    returns: list[float]
+    successes: list[float] | None
+
+    def metrics(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "eval_return_mean": float(np.mean(self.returns)),
+            "eval_return_std": float(np.std(self.returns)),
+        }
+        if self.successes is not None:
+            out["eval_success_rate"] = float(np.mean(self.successes))
+        return out
+
+
+def evaluate(agent: Agent, env: gym.Env, episodes: int, first_seed: int, goal: bool) -> EvalResult:
+    """Run ``episodes`` deterministic episodes; episode k is reset with ``first_seed + k``.
+
+    Success (goal tasks) is ``info["is_success"]`` at the end of each episode.
+    """
+    returns: list[float] = []
+    successes: list[float] = []
+    for k in range(episodes):
+        obs, info = env.reset(seed=first_seed + k)
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(agent.act(obs, deterministic=True))
+            total += float(reward)
+            done = terminated or truncated
+        returns.append(total)
+        successes.append(float(info.get("is_success", 0.0)))
+    return EvalResult(returns, successes if goal else None)
+
+
+def _peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _logger(spec: RunSpec) -> logging.Logger:
+    log = logging.getLogger(f"benchsuite.run.{spec.run_id}")
+    log.setLevel(logging.INFO)
+    log.propagate = False
+    if not log.handlers:
+        handler = logging.FileHandler(spec.run_dir / LOG_FILE)
+        handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+        log.addHandler(handler)
+    return log
+
+
+class Run:
+    """The state of one run while it executes (see :func:`execute`)."""
+
+    def __init__(self, spec: RunSpec, threads: int) -> None:
+        self.spec = spec
+        self.threads = threads
+        self.dir = spec.run_dir
+        self.metrics = JsonlSink(self.dir / METRICS_FILE)
+        self.events = JsonlSink(self.dir / EVENTS_FILE)
+        self.state = HarnessState()
+        self.log = _logger(spec)
+        self.goal = bool(spec.env_info.get("goal_conditioned", False))
+
+    # -- set-up -------------------------------------------------------------------------
+    def build(self) -> None:
+        spec = self.spec
+        plugin = registry.algorithm(spec.plugin_name)
+        env_plugin = registry.env_plugin_for(spec.env_id)
+        info = env_plugin.info(spec.env_id)
+        config = from_dict(plugin.config_cls, spec.config)
+        checkpoint.seed_everything(spec.seed)
+        options = env_plugin.resolve_options(spec.env_options)
+        self.train_env = env_plugin.make(spec.env_id, spec.seed, "train", options)
+        self.eval_env = env_plugin.make(spec.env_id, spec.seed + EVAL_SEED_OFFSET, "eval", options)
+        ctx = BuildContext(env_info=info, seed=spec.seed, run_dir=self.dir)
+        self.agent: Agent = plugin.build(config, self.train_env, ctx)
+
+    def resume_if_possible(self) -> None:
+        found = checkpoint.latest(self.dir / CHECKPOINT_DIR)
+        if found is None:
+            # Nothing to resume: lines from an attempt that died before its first checkpoint go.
+            self.metrics.truncate_to(0)
+            self.events.truncate_to(0)
+            return
+        self.state = checkpoint.load(found, self.agent)
+        self.metrics.truncate_to(self.state.metrics_lines)
+        self.events.truncate_to(self.state.events_lines)
+        self.log.info("resumed from %s at step %d", found.name, self.state.step)
+
+    # -- the loop -----------------------------------------------------------------------
+    def next_chunk(self) -> int:
+        """Steps until the next evaluation point (or the end of the budget)."""
+        spec, step = self.spec, self.state.step
+        return min(spec.eval_every - step % spec.eval_every, spec.steps - step)
+
+    def train_chunk(self, n_steps: int) -> float:
+        start = time.perf_counter()
+        self.agent.learn(n_steps)
+        elapsed = time.perf_counter() - start
+        self.state.step += n_steps
+        self.state.time_train_s += elapsed
+        if self.agent.num_timesteps != self.state.step:
+            raise RuntimeError(
+                f"agent reports {self.agent.num_timesteps} steps, harness expects {self.state.step}"
+            )
+        return n_steps / elapsed if elapsed > 0 else float("inf")
+
+    def evaluate_and_log(self, sps: float, started: float) -> dict[str, Any]:
+        spec = self.spec
+        first_seed = spec.seed + EVAL_SEED_OFFSET + self.state.evals_done * spec.eval_episodes
+        start = time.perf_counter()
+        result = evaluate(self.agent, self.eval_env, spec.eval_episodes, first_seed, self.goal)
+        self.state.time_eval_s += time.perf_counter() - start
+        self.state.evals_done += 1
+        record: dict[str, Any] = {
+            "step": self.state.step,
+            "time_train_s": self.state.time_train_s,
+            "time_eval_s": self.state.time_eval_s,
+            "time_wall_s": self.state.time_wall_s + (time.perf_counter() - started),
+            "sps": sps,
+            **result.metrics(),
+            "active_actors": 1,
+        }
+        record.update(self.agent.diagnostics())
+        record.update(find_env_diagnostics(self.train_env))
+        self.metrics.append(record)
+        self.state.metrics_lines += 1
+        for event in self.agent.pop_events():
+            self.events.append(event)
+            self.state.events_lines += 1
+        return record
+
+    def maybe_checkpoint(self, started: float, force: bool = False) -> None:
+        due = self.state.step - self.state.last_checkpoint_step >= self.spec.checkpoint_every
+        if not (due or force) or self.state.step == self.state.last_checkpoint_step:
+            return
+        self.state.last_checkpoint_step = self.state.step
+        wall = self.state.time_wall_s
+        self.state.time_wall_s = wall + (time.perf_counter() - started)
+        checkpoint.save(self.dir / CHECKPOINT_DIR, self.agent, self.state)
+        self.state.time_wall_s = wall
+
+    def write_status(self, state: str, last: dict[str, Any] | None = None) -> None:
+        write_json(
+            self.dir / STATUS_FILE,
+            {
+                "state": state,
+                "run_id": self.spec.run_id,
+                "pid": os.getpid(),
+                "host": socket.gethostname(),
+                "step": self.state.step,
+                "steps": self.spec.steps,
+                "sps": (last or {}).get("sps"),
+                "eval_return_mean": (last or {}).get("eval_return_mean"),
+                "updated": time.time(),
+            },
+        )
+
+    def summary(self, status: str, failure: dict[str, Any] | None) -> dict[str, Any]:
+        evals = list(read_jsonl(self.dir / METRICS_FILE))
+        returns = [e["eval_return_mean"] for e in evals if e.get("eval_return_mean") is not None]
+        out: dict[str, Any] = {
+            "run_id": self.spec.run_id,
+            "status": status,
+            "failure": failure,
+            "steps_done": self.state.step,
+            "final_eval_return_mean": returns[-1] if returns else None,
+            "best_eval_return_mean": max(returns) if returns else None,
+            "time_train_s": self.state.time_train_s,
+            "time_eval_s": self.state.time_eval_s,
+            "time_total_s": evals[-1]["time_wall_s"] if evals else None,
+            "peak_rss_mb": _peak_rss_mb(),
+            "fingerprint": fingerprint(),
+        }
+        if self.goal:
+            out["final_eval_success_rate"] = evals[-1].get("eval_success_rate") if evals else None
+        return out
+
+
+def prepare_dir(spec: RunSpec) -> None:
+    """Create the run directory and its ``config.yaml`` (refusing a foreign one)."""
+    spec.run_dir.mkdir(parents=True, exist_ok=True)
+    existing = read_config(spec.run_dir)
+    if existing is None:
+        write_config(spec.run_dir, spec)
+    elif existing.get("run_id") != spec.run_id:
+        raise RuntimeError(f"{spec.run_dir} holds another run ({existing.get('run_id')})")
+
+
+def execute(spec: RunSpec, threads: int = 1) -> dict[str, Any]:
+    """Run ``spec`` to the end (resuming from its checkpoint if one exists); return the summary.
+
+    Failures are caught, classified and written to ``summary.json``; they do not propagate.
+    """
+    torch.set_num_threads(threads)
+    prepare_dir(spec)
+    run = Run(spec, threads)
+    started = time.perf_counter()
+    failure: dict[str, Any] | None = None
+    try:
+        run.build()
+        run.resume_if_possible()
+        run.write_status("running")
+        run.log.info("start %s (run %s), threads=%d", spec.label, spec.run_id, threads)
+        while run.state.step < spec.steps:
+            sps = run.train_chunk(run.next_chunk())
+            record = run.evaluate_and_log(sps, started)
+            run.maybe_checkpoint(started, force=run.state.step >= spec.steps)
+            run.write_status("running", record)
+            run.log.info(
+                "step %d return %.3f sps %.1f", run.state.step, record["eval_return_mean"], sps
+            )
+    except NonFiniteLossError as exc:
+        failure = {"kind": "nonfinite", "message": str(exc)}
+    except Exception as exc:  # noqa: BLE001 - one run's failure must never stop the others
+        failure = {"kind": "exception", "message": f"{type(exc).__name__}: {exc}"}
+        run.log.error("run failed:\n%s", traceback.format_exc())
+    status = "failed" if failure else "done"
+    if failure:
+        run.log.error("failed: %s", failure["message"])
+    summary = run.summary(status, failure)
+    write_json(spec.run_dir / SUMMARY_FILE, summary)
+    run.write_status(status)
+    return summary

@@ -1,0 +1,191 @@
+"""The results layout and schema, in one place.
+
+``<out>/<experiment>/<env>/<algo>/seed-<n>/`` holds ``config.yaml``, ``metrics.jsonl``,
+``events.jsonl``, ``status.json``, ``summary.json``, ``checkpoint/`` and ``log.txt``.
+docs/results.md documents the same contract for users and other tools.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+CONFIG_FILE = "config.yaml"
+METRICS_FILE = "metrics.jsonl"
+EVENTS_FILE = "events.jsonl"
+STATUS_FILE = "status.json"
+SUMMARY_FILE = "summary.json"
+LOG_FILE = "log.txt"
+CHECKPOINT_DIR = "checkpoint"
+
+# Metric keys every evaluation line carries (algorithm diagnostics follow under their own names).
+METRIC_KEYS = (
+    "step",
+    "time_train_s",
+    "time_eval_s",
+    "time_wall_s",
+    "sps",
+    "eval_return_mean",
+    "eval_return_std",
+    "active_actors",
+)
+GOAL_METRIC_KEYS = ("eval_success_rate",)
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run: (algorithm, resolved config, environment, seed, budget) and where it writes."""
+
+    experiment: str
+    algo: str
+    env_id: str
+    seed: int
+    steps: int
+    eval_every: int
+    eval_episodes: int
+    checkpoint_every: int
+    config: Mapping[str, Any]
+    preset: str | None
+    out: Path
+    env_info: Mapping[str, Any] = field(default_factory=dict)
+    plugin: str = ""
+    """The algorithm plugin; ``algo`` may be a named variant of it (default: same as algo)."""
+    env_options: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def plugin_name(self) -> str:
+        return self.plugin or self.algo
+
+    @property
+    def run_id(self) -> str:
+        """Stable id: a hash of everything that changes what the run computes."""
+        identity = {
+            "algo": self.algo,
+            "env": self.env_id,
+            "seed": self.seed,
+            "steps": self.steps,
+            "eval_every": self.eval_every,
+            "eval_episodes": self.eval_episodes,
+            "config": self.config,
+            "plugin": self.plugin_name,
+            "env_options": self.env_options,
+        }
+        blob = json.dumps(identity, sort_keys=True, default=str).encode()
+        return hashlib.sha256(blob).hexdigest()[:16]
+
+    @property
+    def run_dir(self) -> Path:
+        return self.out / self.experiment / self.env_id / self.algo / f"seed-{self.seed}"
+
+    @property
+    def label(self) -> str:
+        return f"{self.env_id}/{self.algo}/seed-{self.seed}"
+
+    def to_config_file(self) -> dict[str, Any]:
+        """The content of ``config.yaml`` (fully resolved)."""
+        return {
+            "run_id": self.run_id,
+            "experiment": self.experiment,
+            "algo": self.algo,
+            "env": self.env_id,
+            "seed": self.seed,
+            "steps": self.steps,
+            "eval_every": self.eval_every,
+            "eval_episodes": self.eval_episodes,
+            "checkpoint_every": self.checkpoint_every,
+            "preset": self.preset,
+            "plugin": self.plugin_name,
+            "env_options": jsonable(dict(self.env_options)),
+            "config": jsonable(dict(self.config)),
+            "env_info": jsonable(dict(self.env_info)),
+        }
+
+
+def jsonable(value: Any) -> Any:
+    """Numpy scalars/arrays and non-finite floats made JSON-safe (NaN/inf -> null)."""
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Mapping):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    return value
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write via a temp file and rename: a reader sees the old or the new file, never half."""
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    with open(tmp, "w") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def write_json(path: Path, data: Mapping[str, Any]) -> None:
+    atomic_write_text(path, json.dumps(jsonable(data), indent=2, sort_keys=False) + "\n")
+
+
+def write_config(run_dir: Path, spec: RunSpec) -> None:
+    atomic_write_text(run_dir / CONFIG_FILE, yaml.safe_dump(spec.to_config_file(), sort_keys=False))
+
+
+def read_config(run_dir: Path) -> dict[str, Any] | None:
+    path = run_dir / CONFIG_FILE
+    if not path.exists():
+        return None
+    return yaml.safe_load(path.read_text())
+
+
+def read_json(path: Path) -> dict[str, Any] | None:
+    try:
+        return json.loads(path.read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return None
+
+
+class JsonlSink:
+    """Append-only JSON-lines file, one flushed line per record."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    def append(self, record: Mapping[str, Any]) -> None:
+        line = json.dumps(jsonable(record)) + "\n"
+        with open(self.path, "a") as fh:
+            fh.write(line)
+            fh.flush()
+            os.fsync(fh.fileno())
+
+    def count(self) -> int:
+        return sum(1 for _ in read_jsonl(self.path))
+
+    def truncate_to(self, n_records: int) -> None:
+        """Keep the first ``n_records`` complete lines (drops lines written after a checkpoint
+        and a torn last line from a crash)."""
+        records = list(read_jsonl(self.path))[:n_records]
+        atomic_write_text(self.path, "".join(json.dumps(r) + "\n" for r in records))
+
+
+def read_jsonl(path: Path) -> Iterator[dict[str, Any]]:
+    """Complete records of a JSON-lines file; a torn (crash-truncated) last line is skipped."""
+    if not path.exists():
+        return
+    with open(path) as fh:
+        for line in fh:
+            if not line.endswith("\n"):
+                return
+            try:
+                yield json.loads(line)
+            except json.JSONDecodeError:
+                return

@@ -1,0 +1,1 @@
+"""Environment plugins for benchsuite (registered through the ``benchsuite.envs`` entry points)."""
