@@ -16,7 +16,9 @@ from benchsuite import registry
 from benchsuite.config import field_help, parse_assignment, to_dict
 from benchsuite.errors import UserError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, help=__doc__)
+app = typer.Typer(
+    add_completion=False, no_args_is_help=True, help=__doc__, pretty_exceptions_enable=False
+)
 console = Console()
 err_console = Console(stderr=True)
 
@@ -147,6 +149,8 @@ def list_() -> None:
             envs.add_row(env_id, task_family, version, plugin.name)
     console.print(envs)
     console.print("Any other registered Gymnasium id works too (generic adapter).")
+    for name, reason in registry.BROKEN.items():
+        err_console.print(f"[yellow]plugin {name} failed to load:[/yellow] {reason}", highlight=False)
 
 
 def _family_and_version(plugin: Any, env_id: str) -> tuple[str, str]:
@@ -218,19 +222,7 @@ def report(
 def main() -> None:
     """Console-script entry point: UserError -> message on stderr, exit status 2."""
     try:
-        app(standalone_mode=False)
+        app()
     except UserError as exc:
         err_console.print(f"[bold red]error:[/bold red] {exc}", highlight=False)
         sys.exit(2)
-    except typer.Exit as exc:
-        sys.exit(exc.exit_code)
-    except (typer.Abort, KeyboardInterrupt):
-        err_console.print("aborted")
-        sys.exit(130)
-    except Exception as exc:  # click usage errors
-        import click
-
-        if isinstance(exc, click.ClickException):
-            exc.show()
-            sys.exit(exc.exit_code)
-        raise

@@ -6,6 +6,7 @@ any run starts: names, config keys and types, capability fit, positive budgets.
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
@@ -192,8 +193,10 @@ def _split_set(exp: Experiment, variants: dict[str, Variant]) -> dict[str, dict[
             options = sorted(
                 {k for a in targets for k in valid_keys(variants[a].plugin.config_cls)}
             )
+            close = difflib.get_close_matches(key, options, n=1)
+            hint = f" Did you mean '{close[0]}'?" if close else ""
             raise UserError(
-                f"Unknown config key '{key}' for {', '.join(targets)}. Valid keys: "
+                f"Unknown config key '{key}' for {', '.join(targets)}.{hint} Valid keys: "
                 + ", ".join(options)
             )
         for algo, k in fitting.items():

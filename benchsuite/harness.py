@@ -244,6 +244,7 @@ def execute(spec: RunSpec, threads: int = 1) -> dict[str, Any]:
     run = Run(spec, threads)
     started = time.perf_counter()
     failure: dict[str, Any] | None = None
+    record: dict[str, Any] | None = None
     try:
         run.build()
         run.resume_if_possible()
@@ -267,5 +268,5 @@ def execute(spec: RunSpec, threads: int = 1) -> dict[str, Any]:
         run.log.error("failed: %s", failure["message"])
     summary = run.summary(status, failure)
     write_json(spec.run_dir / SUMMARY_FILE, summary)
-    run.write_status(status)
+    run.write_status(status, record)
     return summary

@@ -1,0 +1,45 @@
+"""Shared test helpers: run the ``bench`` CLI in-process and read a run's files."""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from benchsuite import cli
+
+TINY = [
+    "--steps", "300", "--eval-every", "150", "--eval-episodes", "2",
+    "--set", "learning_starts=100", "--set", "net_arch=[32,32]", "--set", "batch_size=32",
+]
+"""CLI options for a run that trains for a few seconds on a cheap task."""
+
+
+@dataclass
+class CliResult:
+    code: int
+    out: str
+    err: str
+
+
+@pytest.fixture
+def bench(capsys, monkeypatch):
+    """Call ``bench ARGS...`` in this process; returns exit code and captured output."""
+
+    def call(*args: str) -> CliResult:
+        monkeypatch.setattr(sys, "argv", ["bench", *args])
+        code = 0
+        try:
+            cli.main()
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) else 1
+        captured = capsys.readouterr()
+        return CliResult(code, captured.out, captured.err)
+
+    return call
+
+
+def run_dir(out: Path, env: str, algo: str, seed: int = 0, experiment: str = "default") -> Path:
+    return out / experiment / env / algo / f"seed-{seed}"

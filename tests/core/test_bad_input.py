@@ -1,0 +1,82 @@
+"""Bad input: a clear message, exit status 2, and nothing written."""
+
+from __future__ import annotations
+
+import pytest
+
+from tests.conftest import TINY
+
+BASE = ["--algo", "td3", "--env", "Pendulum-v1", "--steps", "100"]
+
+
+def _without(args: list[str], flag: str) -> list[str]:
+    i = args.index(flag)
+    return args[:i] + args[i + 2:]
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--algo", "td4", "--env", "Pendulum-v1"], "Did you mean 'td3'"),
+        (["--algo", "td3", "--env", "Pendulum-v9"], "Unknown environment 'Pendulum-v9'"),
+        ([*BASE, "--set", "learning_rat=0.1"], "Did you mean 'learning_rate'"),
+        ([*BASE, "--set", "learning_starts=soon"], "expects an integer"),
+        ([*BASE, "--set", "net_arch=[a]"], "expects an integer"),
+        ([*BASE, "--seeds", "0"], "--seeds must be positive"),
+        ([*_without(BASE, "--steps"), "--steps", "0"], "--steps must be a positive"),
+        ([*BASE, "--eval-every", "-5"], "--eval-every must be a positive"),
+        ([*BASE, "--preset", "huge"], "Unknown preset 'huge'"),
+        (["--algo", "td3", "--env", "CartPole-v1"], "discrete action space"),
+        ([*BASE, "--seed-list", "1,x"], "--seed-list expects"),
+    ],
+)
+def test_bad_cli_input(bench, tmp_path, args, message):
+    out = tmp_path / "results"
+    result = bench("run", *args, "--out", str(out))
+    assert result.code == 2
+    assert message in " ".join(result.err.split()), result.err
+    assert not out.exists()
+
+
+def test_wrong_option_type_is_a_usage_error(bench, tmp_path):
+    result = bench("run", *BASE, "--seeds", "three", "--out", str(tmp_path / "r"))
+    assert result.code == 2 and not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("algo: [td3\nenv: x", "Malformed YAML"),
+        ("algo: [td3]\nenv: [Pendulum-v1]\nstep: 5\n", "unknown field(s) ['step']"),
+        ("- just\n- a list\n", "expected a mapping"),
+    ],
+)
+def test_bad_experiment_file(bench, tmp_path, text, message):
+    exp = tmp_path / "exp.yaml"
+    exp.write_text(text)
+    result = bench("run", str(exp), "--out", str(tmp_path / "r"))
+    assert result.code == 2 and message in result.err, result.err
+    assert not (tmp_path / "r").exists()
+
+
+def test_missing_experiment_file(bench, tmp_path):
+    result = bench("run", str(tmp_path / "nope.yaml"))
+    assert result.code == 2 and "not found" in result.err
+
+
+def test_existing_folder_with_other_content_is_never_overwritten(bench, tmp_path):
+    args = ["run", "--algo", "td3", "--env", "Pendulum-v1", "--out", str(tmp_path), *TINY]
+    assert bench(*args).code == 0
+    rdir = tmp_path / "default" / "Pendulum-v1" / "td3" / "seed-0"
+    before = {p: p.read_bytes() for p in rdir.iterdir() if p.is_file()}
+    result = bench(*args, "--set", "gamma=0.9")
+    assert result.code == 2 and "Refusing to overwrite" in " ".join(result.err.split())
+    assert {p: p.read_bytes() for p in rdir.iterdir() if p.is_file()} == before
+
+
+def test_foreign_files_in_run_folder_are_refused(bench, tmp_path):
+    rdir = tmp_path / "default" / "Pendulum-v1" / "td3" / "seed-0"
+    rdir.mkdir(parents=True)
+    (rdir / "notes.txt").write_text("mine")
+    result = bench("run", "--algo", "td3", "--env", "Pendulum-v1", "--out", str(tmp_path), *TINY)
+    assert result.code == 2 and (rdir / "notes.txt").read_text() == "mine"

@@ -1,0 +1,84 @@
+"""Config resolution: defaults < env overrides < preset < experiment YAML < --set; strict types."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import pytest
+
+from benchsuite import AlgorithmPlugin, UserError, param
+from benchsuite.config import apply_overrides, parse_assignment, valid_keys
+
+
+@dataclass(frozen=True)
+class Inner:
+    on: bool = param(True, "a switch")
+
+
+@dataclass(frozen=True)
+class Cfg:
+    lr: float = param(1e-3, "learning rate")
+    n: int = param(3, "count")
+    arch: list[int] = param([64, 64], "layers")
+    mode: Literal["a", "b"] = param("a", "mode")
+    opt: float | None = param(None, "optional")
+    inner: Inner = param(Inner(), "nested")
+
+
+def _plugin(tmp_path) -> AlgorithmPlugin:
+    overrides = tmp_path / "fake.yml"
+    overrides.write_text("Swim*:\n  n: 10\n  lr: 0.5\nSwimmer-v5:\n  lr: 0.25\n")
+    return AlgorithmPlugin(
+        name="fake", description="", config_cls=Cfg, build=lambda *a: None,
+        presets={"big": {"n": 20, "arch": [256, 256]}}, env_overrides_file=overrides,
+    )
+
+
+def test_defaults_then_env_then_preset_then_yaml_then_set(tmp_path):
+    plugin = _plugin(tmp_path)
+    assert plugin.resolve_config("Hopper-v5") == Cfg()
+    env_only = plugin.resolve_config("Swimmer-v5")
+    assert (env_only.n, env_only.lr) == (10, 0.25)  # glob first, exact id on top
+    with_preset = plugin.resolve_config("Swimmer-v5", "big")
+    assert (with_preset.n, with_preset.arch, with_preset.lr) == (20, [256, 256], 0.25)
+    full = plugin.resolve_config(
+        "Swimmer-v5", "big", [("yaml", {"n": 30, "inner": {"on": False}}), ("--set", {"n": 40})]
+    )
+    assert (full.n, full.inner.on, full.arch) == (40, False, [256, 256])
+
+
+def test_dotted_keys_and_type_coercion():
+    cfg = apply_overrides(Cfg(), {"inner.on": False, "n": "1e3", "lr": 1, "opt": 0.5}, "test")
+    assert (cfg.inner.on, cfg.n, cfg.lr, cfg.opt) == (False, 1000, 1.0, 0.5)
+    assert isinstance(cfg.lr, float) and isinstance(cfg.n, int)
+    assert valid_keys(Cfg) == ["lr", "n", "arch", "mode", "opt", "inner.on"]
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        ({"nope": 1}, "Unknown config key 'nope'"),
+        ({"n": 2.5}, "expects an integer"),
+        ({"n": True}, "expects an integer"),
+        ({"lr": "fast"}, "expects a number"),
+        ({"inner.on": "yes"}, "expects true or false"),
+        ({"mode": "c"}, "not one of a, b"),
+        ({"arch": ["x"]}, "expects an integer"),
+    ],
+)
+def test_bad_overrides_are_named(overrides, message):
+    with pytest.raises(UserError, match=message):
+        apply_overrides(Cfg(), overrides, "test")
+
+
+def test_parse_assignment_reads_yaml_values():
+    assert parse_assignment("net_arch=[32, 32]") == ("net_arch", [32, 32])
+    assert parse_assignment("pruning.redundancy=false") == ("pruning.redundancy", False)
+    with pytest.raises(UserError):
+        parse_assignment("no-equals-sign")
+
+
+def test_unknown_preset_is_refused(tmp_path):
+    with pytest.raises(UserError, match="Unknown preset"):
+        _plugin(tmp_path).resolve_config("Hopper-v5", "tiny")
