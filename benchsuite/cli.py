@@ -59,10 +59,23 @@ def run(
     preset: Annotated[str | None, typer.Option(help="Algorithm preset")] = None,
     workers: Annotated[int | None, typer.Option(help="Parallel runs (default: core count)")] = None,
     retry_failed: Annotated[bool, typer.Option(help="Re-run runs that failed before")] = False,
+    max_retries: Annotated[int, typer.Option(help="Retries of a run failing in this call")] = 0,
+    run_timeout: Annotated[
+        float | None, typer.Option(help="Kill a run after this many seconds (local)")
+    ] = None,
+    executor: Annotated[str, typer.Option(help="local | ray")] = "local",
+    ray_address: Annotated[str | None, typer.Option(help="Ray cluster address")] = None,
+    ray_cpus_per_run: Annotated[float, typer.Option(help="CPUs per Ray task")] = 1.0,
 ) -> None:
     """Run the grid algorithms x environments x seeds; skip finished runs, resume others."""
     from benchsuite.experiment import build_experiment, expand, load_experiment_file
 
+    if executor not in ("local", "ray"):
+        raise UserError(f"--executor must be local or ray, got '{executor}'")
+    if executor == "ray" and not ray_address:
+        raise UserError("--executor ray needs --ray-address HOST:PORT of a running Ray head")
+    if max_retries < 0 or ray_cpus_per_run <= 0 or (run_timeout is not None and run_timeout <= 0):
+        raise UserError("--max-retries must be >= 0; --ray-cpus-per-run and --run-timeout > 0")
     file_fields = load_experiment_file(experiment_file) if experiment_file else {}
     assignments = dict(parse_assignment(item) for item in set_ or [])
     cli_fields: dict[str, Any] = dict(
@@ -82,12 +95,23 @@ def run(
     )
     exp = build_experiment(file_fields, cli_fields)
     specs = expand(exp)
-    raise typer.Exit(_run_grid(specs, exp.workers, retry_failed))
+    if executor == "ray":
+        from benchsuite.executors.ray_executor import RayExecutor, _import_ray
+
+        _import_ray()
+        runner: Any = RayExecutor(ray_address or "", ray_cpus_per_run, max_retries)
+        concurrent = len(specs)
+    else:
+        from benchsuite.executors.local import LocalExecutor
+
+        concurrent = min(exp.workers or os.cpu_count() or 1, len(specs))
+        runner = LocalExecutor(concurrent, max_retries, run_timeout)
+    raise typer.Exit(_run_grid(specs, runner, concurrent, retry_failed))
 
 
-def _run_grid(specs: list, workers: int | None, retry_failed: bool) -> int:
+def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> int:
     from benchsuite import ledger
-    from benchsuite.executors.local import run_local
+    from benchsuite.memory import memory_warning
     from benchsuite.progress import ProgressView
 
     planned = ledger.plan(specs)
@@ -99,28 +123,58 @@ def _run_grid(specs: list, workers: int | None, retry_failed: bool) -> int:
     ]
     done = sum(p.state == ledger.DONE for p in planned)
     failed_skipped = sum(p.state == ledger.FAILED and not retry_failed for p in planned)
+    resumed = sum(p.state == ledger.INTERRUPTED for p in planned)
     console.print(
-        f"{len(specs)} runs: {len(todo)} to run, {done} already done"
+        f"{len(specs)} runs: {len(todo)} to run ({resumed} resuming), {done} already done"
         + (f", {failed_skipped} failed before (use --retry-failed)" if failed_skipped else "")
     )
     if not todo:
         return 0
-    workers = workers or os.cpu_count() or 1
+    warning = memory_warning(todo, min(concurrent, len(todo)))
+    if warning:
+        err_console.print(f"[yellow]warning:[/yellow] {warning}", highlight=False)
     with ProgressView(todo, console) as view:
-        results = run_local(todo, min(workers, len(todo)), on_tick=view.tick)
-    failures = {rid: s for rid, s in results.items() if s.get("status") != "done"}
-    for spec in todo:
-        if spec.run_id in failures:
-            f = failures[spec.run_id].get("failure") or {}
-            err_console.print(
-                f"[red]failed[/red] {spec.label}: {f.get('kind')}: {f.get('message')}"
-                f" (see {spec.run_dir / 'log.txt'})"
-            )
+        outcome = runner.run(todo, on_tick=view.tick)
+    for spec in outcome.by_status("failed"):
+        f = outcome.summaries[spec.run_id].get("failure") or {}
+        err_console.print(
+            f"[red]failed[/red] {spec.label}: {f.get('kind')}: {f.get('message')}"
+            f" (see {spec.run_dir / 'log.txt'})",
+            highlight=False,
+        )
+    for spec in outcome.by_status("locked"):
+        err_console.print(f"skipped {spec.label}: another process is running it")
+    n_failed = len(outcome.by_status("failed"))
+    n_stopped = len(outcome.by_status("interrupted")) + len(outcome.by_status("not started"))
     console.print(
-        f"{len(todo) - len(failures)} of {len(todo)} runs finished"
-        + (f", {len(failures)} failed" if failures else "")
+        f"{len(outcome.by_status('done'))} of {len(todo)} runs finished"
+        + (f", {n_failed} failed" if n_failed else "")
+        + (f", {n_stopped} interrupted (rerun to resume)" if n_stopped else "")
     )
-    return 1 if failures else 0
+    if n_stopped:
+        return 130
+    return 1 if n_failed else 0
+
+
+@app.command()
+def status(
+    results: Annotated[Path, typer.Argument(help="Results folder")] = Path("results"),
+) -> None:
+    """Every run under RESULTS by state: done, running, interrupted, failed (with cause)."""
+    from benchsuite.status import collect, counts
+
+    if not results.exists():
+        raise UserError(f"No such results folder: {results}")
+    states = collect(results)
+    if not states:
+        raise UserError(f"No runs under {results} (no config.yaml found)")
+    table = Table(title=f"runs under {results}")
+    for column in ("run", "state", "steps", "cause"):
+        table.add_column(column)
+    for s in states:
+        table.add_row(s.label, s.state, f"{s.step:,}/{s.steps:,}", s.cause)
+    console.print(table)
+    console.print(", ".join(f"{n} {state}" for state, n in counts(states).items()))
 
 
 @app.command("list")
@@ -150,7 +204,9 @@ def list_() -> None:
     console.print(envs)
     console.print("Any other registered Gymnasium id works too (generic adapter).")
     for name, reason in registry.BROKEN.items():
-        err_console.print(f"[yellow]plugin {name} failed to load:[/yellow] {reason}", highlight=False)
+        err_console.print(
+            f"[yellow]plugin {name} failed to load:[/yellow] {reason}", highlight=False
+        )
 
 
 def _family_and_version(plugin: Any, env_id: str) -> tuple[str, str]:

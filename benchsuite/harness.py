@@ -26,6 +26,7 @@ from benchsuite.checkpoint import HarnessState
 from benchsuite.config import from_dict
 from benchsuite.errors import NonFiniteLossError
 from benchsuite.fingerprint import fingerprint
+from benchsuite.lock import RunLock
 from benchsuite.plugins import Agent, BuildContext, find_env_diagnostics
 from benchsuite.results import (
     CHECKPOINT_DIR,
@@ -41,9 +42,13 @@ from benchsuite.results import (
     write_config,
     write_json,
 )
+from benchsuite.stopping import StopRequest
 
 EVAL_SEED_OFFSET = 1_000_003
 """The evaluation env's seeds start this far from the training seed (seeded apart)."""
+
+PROGRESS_CHUNK = 1_000
+"""Longest training chunk between stop-request checks and status updates (steps)."""
 
 
 @dataclass(frozen=True)
@@ -107,6 +112,7 @@ class Run:
         self.state = HarnessState()
         self.log = _logger(spec)
         self.goal = bool(spec.env_info.get("goal_conditioned", False))
+        self.chunk_steps, self.chunk_time = 0, 0.0
 
     # -- set-up -------------------------------------------------------------------------
     def build(self) -> None:
@@ -136,21 +142,40 @@ class Run:
 
     # -- the loop -----------------------------------------------------------------------
     def next_chunk(self) -> int:
-        """Steps until the next evaluation point (or the end of the budget)."""
-        spec, step = self.spec, self.state.step
-        return min(spec.eval_every - step % spec.eval_every, spec.steps - step)
+        """Steps to the next boundary: an evaluation, a multiple of PROGRESS_CHUNK, the end.
 
-    def train_chunk(self, n_steps: int) -> float:
+        Boundaries are absolute step counts, so an interrupted-and-resumed run splits its
+        training exactly as an uninterrupted one does.
+        """
+        spec, step = self.spec, self.state.step
+        return min(
+            spec.eval_every - step % spec.eval_every,
+            PROGRESS_CHUNK - step % PROGRESS_CHUNK,
+            spec.steps - step,
+        )
+
+    def at_eval_point(self) -> bool:
+        step = self.state.step
+        return step % self.spec.eval_every == 0 or step >= self.spec.steps
+
+    def train_chunk(self, n_steps: int) -> None:
         start = time.perf_counter()
         self.agent.learn(n_steps)
         elapsed = time.perf_counter() - start
         self.state.step += n_steps
         self.state.time_train_s += elapsed
+        self.chunk_steps += n_steps
+        self.chunk_time += elapsed
         if self.agent.num_timesteps != self.state.step:
             raise RuntimeError(
                 f"agent reports {self.agent.num_timesteps} steps, harness expects {self.state.step}"
             )
-        return n_steps / elapsed if elapsed > 0 else float("inf")
+
+    def chunk_sps(self) -> float:
+        """Training steps per second since the last evaluation (then reset)."""
+        sps = self.chunk_steps / self.chunk_time if self.chunk_time > 0 else 0.0
+        self.chunk_steps, self.chunk_time = 0, 0.0
+        return sps
 
     def evaluate_and_log(self, sps: float, started: float) -> dict[str, Any]:
         spec = self.spec
@@ -234,36 +259,62 @@ def prepare_dir(spec: RunSpec) -> None:
         raise RuntimeError(f"{spec.run_dir} holds another run ({existing.get('run_id')})")
 
 
-def execute(spec: RunSpec, threads: int = 1) -> dict[str, Any]:
+def execute(spec: RunSpec, threads: int = 1, handle_signals: bool = False) -> dict[str, Any]:
     """Run ``spec`` to the end (resuming from its checkpoint if one exists); return the summary.
 
     Failures are caught, classified and written to ``summary.json``; they do not propagate.
+    A stop request (signal when ``handle_signals``, or a ``stop.request`` file) checkpoints
+    the run and marks it interrupted. If another process holds the run's lock, nothing is
+    touched and ``{"status": "locked"}`` is returned.
     """
     torch.set_num_threads(threads)
     prepare_dir(spec)
+    lock = RunLock(spec.run_dir)
+    if not lock.acquire():
+        return {"run_id": spec.run_id, "status": "locked"}
+    with lock:
+        stop = StopRequest(spec.run_dir)
+        stop.clear()
+        if handle_signals:
+            stop.install_handlers()
+        (spec.run_dir / SUMMARY_FILE).unlink(missing_ok=True)
+        return _execute_locked(spec, threads, stop)
+
+
+def _execute_locked(spec: RunSpec, threads: int, stop: StopRequest) -> dict[str, Any]:
     run = Run(spec, threads)
     started = time.perf_counter()
     failure: dict[str, Any] | None = None
     record: dict[str, Any] | None = None
+    interrupted = False
     try:
         run.build()
         run.resume_if_possible()
         run.write_status("running")
         run.log.info("start %s (run %s), threads=%d", spec.label, spec.run_id, threads)
         while run.state.step < spec.steps:
-            sps = run.train_chunk(run.next_chunk())
-            record = run.evaluate_and_log(sps, started)
-            run.maybe_checkpoint(started, force=run.state.step >= spec.steps)
+            if stop.requested:
+                run.maybe_checkpoint(started, force=True)
+                interrupted = True
+                run.log.info("stop requested: checkpointed at step %d", run.state.step)
+                break
+            run.train_chunk(run.next_chunk())
+            if run.at_eval_point():
+                record = run.evaluate_and_log(run.chunk_sps(), started)
+                run.maybe_checkpoint(started, force=run.state.step >= spec.steps)
+                run.log.info(
+                    "step %d return %.3f sps %.1f",
+                    run.state.step,
+                    record["eval_return_mean"],
+                    record["sps"],
+                )
             run.write_status("running", record)
-            run.log.info(
-                "step %d return %.3f sps %.1f", run.state.step, record["eval_return_mean"], sps
-            )
     except NonFiniteLossError as exc:
         failure = {"kind": "nonfinite", "message": str(exc)}
     except Exception as exc:  # noqa: BLE001 - one run's failure must never stop the others
         failure = {"kind": "exception", "message": f"{type(exc).__name__}: {exc}"}
         run.log.error("run failed:\n%s", traceback.format_exc())
-    status = "failed" if failure else "done"
+    status = "failed" if failure else "interrupted" if interrupted else "done"
     if failure:
         run.log.error("failed: %s", failure["message"])
     summary = run.summary(status, failure)

@@ -50,6 +50,8 @@ class EnvInfo:
     action_high: tuple[float, ...]
     max_episode_steps: int | None
     goal_conditioned: bool = False
+    obs_dim: int = 0
+    """Flattened observation size (all dict entries summed); sizes replay buffers."""
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)

@@ -68,6 +68,7 @@ def describe(env_id: str, env: gym.Env, family: str) -> EnvInfo:
         action_high=high,
         max_episode_steps=env.spec.max_episode_steps if env.spec else None,
         goal_conditioned=is_goal_space(env.observation_space),
+        obs_dim=int(spaces.flatdim(env.observation_space)),
     )
 
 

@@ -1,18 +1,24 @@
 """The local executor: one spawned process per run, at most ``workers`` at once.
 
 Each run gets its own process, so a crash, a NaN or a kill in one never touches the others;
-a process that dies without writing ``summary.json`` is recorded as killed.
+a process that dies without writing ``summary.json`` is recorded as killed (or timed out).
+Ctrl-C / SIGTERM: the first asks every running run to checkpoint and stop (they are marked
+interrupted and resume on the next ``bench run``); the second kills them at once.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import signal
 import time
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import Any
 
-from benchsuite.results import SUMMARY_FILE, RunSpec, read_json, write_json
+from benchsuite.executors.base import GridOutcome, record_dead_run
+from benchsuite.results import SUMMARY_FILE, RunSpec, read_json
+from benchsuite.stopping import request_stop
 
 
 def threads_per_run(workers: int, cores: int | None = None) -> int:
@@ -24,50 +30,98 @@ def threads_per_run(workers: int, cores: int | None = None) -> int:
 def _child(spec: RunSpec, threads: int) -> None:
     from benchsuite import harness
 
-    harness.execute(spec, threads)
+    # The parent forwards stop requests; a terminal Ctrl-C reaches the child directly too.
+    summary = harness.execute(spec, threads, handle_signals=True)
+    if summary.get("status") == "locked":
+        os._exit(75)  # EX_TEMPFAIL: another process runs it
 
 
-def _record_killed(spec: RunSpec, exitcode: int | None) -> None:
-    if read_json(spec.run_dir / SUMMARY_FILE) is not None:
-        return
-    write_json(
-        spec.run_dir / SUMMARY_FILE,
-        {
-            "run_id": spec.run_id,
-            "status": "failed",
-            "failure": {"kind": "killed", "message": f"process exited with code {exitcode}"},
-        },
-    )
+@dataclass
+class _Running:
+    spec: RunSpec
+    proc: Any
+    started: float
+    attempt: int
 
 
-def run_local(
-    specs: list[RunSpec],
-    workers: int,
-    on_tick: Callable[[], None] = lambda: None,
-    poll_s: float = 0.5,
-) -> dict[str, dict[str, Any]]:
-    """Run every spec; return ``{run_id: summary}``. ``on_tick`` refreshes a progress view."""
-    ctx = mp.get_context("spawn")
-    threads = threads_per_run(workers)
-    pending = list(specs)
-    running: dict[str, tuple[RunSpec, Any]] = {}
-    results: dict[str, dict[str, Any]] = {}
-    while pending or running:
-        while pending and len(running) < workers:
-            spec = pending.pop(0)
-            proc = ctx.Process(target=_child, args=(spec, threads), name=spec.label)
-            proc.start()
-            running[spec.run_id] = (spec, proc)
-        for run_id, (spec, proc) in list(running.items()):
-            if proc.exitcode is None:
-                continue
-            proc.join()
-            if proc.exitcode != 0:
-                _record_killed(spec, proc.exitcode)
-            results[run_id] = read_json(spec.run_dir / SUMMARY_FILE) or {}
-            del running[run_id]
+@dataclass
+class LocalExecutor:
+    """Runs specs in spawned processes; see the module docstring for stop semantics."""
+
+    workers: int
+    max_retries: int = 0
+    run_timeout_s: float | None = None
+    poll_s: float = 0.5
+    stopping: int = 0
+    _running: dict[str, _Running] = field(default_factory=dict)
+
+    def _on_signal(self, signum: int, frame: object) -> None:
+        self.stopping += 1
+        for item in self._running.values():
+            if self.stopping == 1:
+                request_stop(item.spec.run_dir)
+            elif item.proc.is_alive():
+                item.proc.kill()
+
+    def run(self, specs: list[RunSpec], on_tick: Callable[[], None] = lambda: None) -> GridOutcome:
+        previous = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            return self._loop(specs, on_tick)
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+
+    def _loop(self, specs: list[RunSpec], on_tick: Callable[[], None]) -> GridOutcome:
+        ctx = mp.get_context("spawn")
+        threads = threads_per_run(self.workers)
+        queue = [(spec, 0) for spec in specs]
+        outcome = GridOutcome()
+        while queue or self._running:
+            while queue and len(self._running) < self.workers and not self.stopping:
+                spec, attempt = queue.pop(0)
+                proc = ctx.Process(target=_child, args=(spec, threads), name=spec.label)
+                proc.start()
+                self._running[spec.run_id] = _Running(spec, proc, time.monotonic(), attempt)
+            for run_id, item in list(self._running.items()):
+                self._enforce_timeout(item)
+                if item.proc.exitcode is None:
+                    continue
+                item.proc.join()
+                del self._running[run_id]
+                summary = self._finish(item)
+                if (
+                    summary.get("status") == "failed"
+                    and item.attempt < self.max_retries
+                    and not self.stopping
+                ):
+                    queue.append((item.spec, item.attempt + 1))
+                    continue
+                outcome.add(item.spec, summary)
+            if self.stopping and queue:
+                for spec, _ in queue:
+                    outcome.add(spec, {"status": "not started"})
+                queue.clear()
+            on_tick()
+            if self._running:
+                time.sleep(self.poll_s)
         on_tick()
-        if running:
-            time.sleep(poll_s)
-    on_tick()
-    return results
+        return outcome
+
+    def _enforce_timeout(self, item: _Running) -> None:
+        if self.run_timeout_s is None or item.proc.exitcode is not None:
+            return
+        if time.monotonic() - item.started > self.run_timeout_s:
+            item.proc.kill()
+            item.proc.join()
+            record_dead_run(item.spec, "timeout", f"exceeded --run-timeout {self.run_timeout_s}s")
+
+    def _finish(self, item: _Running) -> dict[str, Any]:
+        code = item.proc.exitcode
+        if code == 75:
+            return {"run_id": item.spec.run_id, "status": "locked"}
+        if code != 0:
+            if self.stopping >= 2:
+                record_dead_run(item.spec, "interrupted", "stopped at once (second Ctrl-C)")
+            else:
+                record_dead_run(item.spec, "killed", f"process exited with code {code}")
+        return read_json(item.spec.run_dir / SUMMARY_FILE) or {}

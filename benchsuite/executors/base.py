@@ -1,0 +1,38 @@
+"""What every executor shares: recording runs that died without a summary, grid outcomes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from benchsuite.results import SUMMARY_FILE, RunSpec, read_json, write_json
+
+
+def record_dead_run(spec: RunSpec, kind: str, message: str) -> None:
+    """Write ``summary.json`` for a run whose process died before writing one.
+
+    ``kind`` "interrupted" marks it resumable; "killed" and "timeout" mark it failed.
+    """
+    if read_json(spec.run_dir / SUMMARY_FILE) is not None:
+        return
+    status = "interrupted" if kind == "interrupted" else "failed"
+    failure = None if status == "interrupted" else {"kind": kind, "message": message}
+    write_json(
+        spec.run_dir / SUMMARY_FILE,
+        {"run_id": spec.run_id, "status": status, "failure": failure, "message": message},
+    )
+
+
+@dataclass
+class GridOutcome:
+    """The final summary of every run handed to an executor, by run id."""
+
+    summaries: dict[str, dict[str, Any]] = field(default_factory=dict)
+    specs: dict[str, RunSpec] = field(default_factory=dict)
+
+    def add(self, spec: RunSpec, summary: dict[str, Any]) -> None:
+        self.summaries[spec.run_id] = summary
+        self.specs[spec.run_id] = spec
+
+    def by_status(self, status: str) -> list[RunSpec]:
+        return [self.specs[r] for r, s in self.summaries.items() if s.get("status") == status]
