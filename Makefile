@@ -13,7 +13,7 @@ $(BIN)/python:
 # torch first, pinned: the CPU build that lies on local disk. An unpinned torch pulls CUDA.
 $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/pip install torch==2.13.0
-	$(BIN)/pip install -e ".[dev]"
+	$(BIN)/pip install -e ".[dev,ray]"
 	touch $(STAMP)
 
 install: $(STAMP)

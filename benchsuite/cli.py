@@ -10,6 +10,7 @@ from typing import Annotated, Any
 import typer
 import yaml
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from benchsuite import registry
@@ -132,15 +133,14 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
         return 0
     warning = memory_warning(todo, min(concurrent, len(todo)))
     if warning:
-        err_console.print(f"[yellow]warning:[/yellow] {warning}", highlight=False)
+        err_console.print(f"[yellow]warning:[/yellow] {escape(warning)}", highlight=False)
     with ProgressView(todo, console) as view:
         outcome = runner.run(todo, on_tick=view.tick)
     for spec in outcome.by_status("failed"):
         f = outcome.summaries[spec.run_id].get("failure") or {}
+        message = escape(f"{spec.label}: {f.get('kind')}: {f.get('message')}")
         err_console.print(
-            f"[red]failed[/red] {spec.label}: {f.get('kind')}: {f.get('message')}"
-            f" (see {spec.run_dir / 'log.txt'})",
-            highlight=False,
+            f"[red]failed[/red] {message} (see {spec.run_dir / 'log.txt'})", highlight=False
         )
     for spec in outcome.by_status("locked"):
         err_console.print(f"skipped {spec.label}: another process is running it")
@@ -280,5 +280,5 @@ def main() -> None:
     try:
         app()
     except UserError as exc:
-        err_console.print(f"[bold red]error:[/bold red] {exc}", highlight=False)
+        err_console.print(f"[bold red]error:[/bold red] {escape(str(exc))}", highlight=False)
         sys.exit(2)

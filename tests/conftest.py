@@ -11,8 +11,18 @@ import pytest
 from benchsuite import cli
 
 TINY = [
-    "--steps", "300", "--eval-every", "150", "--eval-episodes", "2",
-    "--set", "learning_starts=100", "--set", "net_arch=[32,32]", "--set", "batch_size=32",
+    "--steps",
+    "300",
+    "--eval-every",
+    "150",
+    "--eval-episodes",
+    "2",
+    "--set",
+    "learning_starts=100",
+    "--set",
+    "net_arch=[32,32]",
+    "--set",
+    "batch_size=32",
 ]
 """CLI options for a run that trains for a few seconds on a cheap task."""
 
@@ -27,6 +37,10 @@ class CliResult:
 @pytest.fixture
 def bench(capsys, monkeypatch):
     """Call ``bench ARGS...`` in this process; returns exit code and captured output."""
+
+    # Wide consoles: rich would otherwise wrap messages at 80 columns under pytest.
+    monkeypatch.setattr(cli.console, "width", 400)
+    monkeypatch.setattr(cli.err_console, "width", 400)
 
     def call(*args: str) -> CliResult:
         monkeypatch.setattr(sys, "argv", ["bench", *args])

@@ -11,7 +11,7 @@ BASE = ["--algo", "td3", "--env", "Pendulum-v1", "--steps", "100"]
 
 def _without(args: list[str], flag: str) -> list[str]:
     i = args.index(flag)
-    return args[:i] + args[i + 2:]
+    return args[:i] + args[i + 2 :]
 
 
 @pytest.mark.parametrize(

@@ -12,8 +12,16 @@ from benchsuite.results import METRIC_KEYS, read_jsonl
 from tests.conftest import TINY, run_dir
 
 SUMMARY_KEYS = {
-    "run_id", "status", "failure", "steps_done", "final_eval_return_mean",
-    "best_eval_return_mean", "time_train_s", "time_eval_s", "time_total_s", "peak_rss_mb",
+    "run_id",
+    "status",
+    "failure",
+    "steps_done",
+    "final_eval_return_mean",
+    "best_eval_return_mean",
+    "time_train_s",
+    "time_eval_s",
+    "time_total_s",
+    "peak_rss_mb",
     "fingerprint",
 }
 
@@ -24,8 +32,9 @@ def box_algorithms() -> list[str]:
 
 @pytest.mark.parametrize("algo", box_algorithms())
 def test_smoke_run_writes_schema(bench, tmp_path, algo):
-    result = bench("run", "--algo", algo, "--env", "Pendulum-v1", "--seeds", "1",
-                   "--out", str(tmp_path), *TINY)
+    result = bench(
+        "run", "--algo", algo, "--env", "Pendulum-v1", "--seeds", "1", "--out", str(tmp_path), *TINY
+    )
     assert result.code == 0, result.err
     rdir = run_dir(tmp_path, "Pendulum-v1", algo)
     for name in ("config.yaml", "metrics.jsonl", "events.jsonl", "summary.json", "log.txt"):
@@ -60,11 +69,20 @@ def test_finished_runs_are_skipped(bench, tmp_path):
 
 def test_experiment_file_and_seed_list(bench, tmp_path):
     exp = tmp_path / "exp.yaml"
-    exp.write_text(yaml.safe_dump({
-        "experiment": "mine", "algo": ["td3"], "env": ["Pendulum-v1"], "seed_list": [3],
-        "steps": 200, "eval_every": 100, "eval_episodes": 1,
-        "set": {"learning_starts": 50, "net_arch": [16]},
-    }))
+    exp.write_text(
+        yaml.safe_dump(
+            {
+                "experiment": "mine",
+                "algo": ["td3"],
+                "env": ["Pendulum-v1"],
+                "seed_list": [3],
+                "steps": 200,
+                "eval_every": 100,
+                "eval_episodes": 1,
+                "set": {"learning_starts": 50, "net_arch": [16]},
+            }
+        )
+    )
     result = bench("run", str(exp), "--out", str(tmp_path))
     assert result.code == 0, result.err
     rdir = run_dir(tmp_path, "Pendulum-v1", "td3", seed=3, experiment="mine")

@@ -30,8 +30,12 @@ def _plugin(tmp_path) -> AlgorithmPlugin:
     overrides = tmp_path / "fake.yml"
     overrides.write_text("Swim*:\n  n: 10\n  lr: 0.5\nSwimmer-v5:\n  lr: 0.25\n")
     return AlgorithmPlugin(
-        name="fake", description="", config_cls=Cfg, build=lambda *a: None,
-        presets={"big": {"n": 20, "arch": [256, 256]}}, env_overrides_file=overrides,
+        name="fake",
+        description="",
+        config_cls=Cfg,
+        build=lambda *a: None,
+        presets={"big": {"n": 20, "arch": [256, 256]}},
+        env_overrides_file=overrides,
     )
 
 

@@ -12,10 +12,18 @@ from benchsuite.results import read_jsonl
 
 
 def _spec(out: Path, algo: str):
-    exp = build_experiment({}, dict(
-        algo=[algo], env=["Pendulum-v1"], steps=300, eval_every=150, eval_episodes=2,
-        out=str(out), set={"learning_starts": 100, "net_arch": [32, 32], "batch_size": 32},
-    ))
+    exp = build_experiment(
+        {},
+        dict(
+            algo=[algo],
+            env=["Pendulum-v1"],
+            steps=300,
+            eval_every=150,
+            eval_episodes=2,
+            out=str(out),
+            set={"learning_starts": 100, "net_arch": [32, 32], "batch_size": 32},
+        ),
+    )
     (spec,) = expand(exp)
     return spec
 

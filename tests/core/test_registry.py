@@ -30,7 +30,10 @@ def test_env_plugins_sorted_by_priority_and_generic_fallback():
     assert registry.env_plugin_for("Pendulum-v1").name in {p.name for p in plugins}
     info = registry.env_info("Pendulum-v1")
     assert (info.task, info.version, info.action_kind, info.action_dim) == (
-        "Pendulum", "v1", "box", 1
+        "Pendulum",
+        "v1",
+        "box",
+        1,
     )
 
 

@@ -1,0 +1,105 @@
+"""One run's failure never stops the others; failures are classified; retries on request."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tests.conftest import TINY, run_dir
+
+pytestmark = pytest.mark.slow
+
+
+def test_nan_run_fails_alone_and_is_classified(bench, tmp_path):
+    result = bench(
+        "run",
+        "--algo",
+        "td3,sac",
+        "--env",
+        "Pendulum-v1",
+        "--out",
+        str(tmp_path),
+        *TINY,
+        "--set",
+        "td3.learning_rate=1e30",
+    )
+    assert result.code == 1
+    td3 = json.loads((run_dir(tmp_path, "Pendulum-v1", "td3") / "summary.json").read_text())
+    sac = json.loads((run_dir(tmp_path, "Pendulum-v1", "sac") / "summary.json").read_text())
+    assert td3["status"] == "failed" and td3["failure"]["kind"] == "nonfinite"
+    assert sac["status"] == "done" and sac["steps_done"] == 300
+
+    status = bench("status", str(tmp_path))
+    assert status.code == 0
+    assert "1 done" in status.out and "1 failed" in status.out and "nonfinite" in status.out
+
+    again = bench(
+        "run",
+        "--algo",
+        "td3",
+        "--env",
+        "Pendulum-v1",
+        "--out",
+        str(tmp_path),
+        *TINY,
+        "--set",
+        "td3.learning_rate=1e30",
+    )
+    assert again.code == 0 and "failed before (use --retry-failed)" in again.out
+    retried = bench(
+        "run",
+        "--algo",
+        "td3",
+        "--env",
+        "Pendulum-v1",
+        "--out",
+        str(tmp_path),
+        *TINY,
+        "--set",
+        "td3.learning_rate=1e30",
+        "--retry-failed",
+        "--max-retries",
+        "1",
+    )
+    assert retried.code == 1 and "nonfinite" in retried.err
+
+
+def test_timeout_is_recorded(bench, tmp_path):
+    result = bench(
+        "run",
+        "--algo",
+        "td3",
+        "--env",
+        "Pendulum-v1",
+        "--out",
+        str(tmp_path),
+        "--steps",
+        "100000",
+        "--run-timeout",
+        "3",
+    )
+    assert result.code == 1
+    summary = json.loads((run_dir(tmp_path, "Pendulum-v1", "td3") / "summary.json").read_text())
+    assert summary["status"] == "failed" and summary["failure"]["kind"] == "timeout"
+
+
+def test_exception_is_recorded_with_traceback(bench, tmp_path):
+    result = bench(
+        "run",
+        "--algo",
+        "td3",
+        "--env",
+        "Pendulum-v1",
+        "--out",
+        str(tmp_path),
+        *TINY,
+        "--set",
+        "learning_rate=.nan",
+    )  # torch.optim refuses a NaN rate
+    assert result.code == 1
+    rdir = run_dir(tmp_path, "Pendulum-v1", "td3")
+    summary = json.loads((rdir / "summary.json").read_text())
+    assert summary["failure"]["kind"] == "exception"
+    assert "Invalid learning rate" in summary["failure"]["message"]
+    assert "Traceback" in (rdir / "log.txt").read_text()

@@ -1,0 +1,73 @@
+"""The per-run lock, threads per worker, and the replay-memory warning."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+
+from benchsuite import harness
+from benchsuite.executors.local import threads_per_run
+from benchsuite.experiment import build_experiment, expand
+from benchsuite.lock import RunLock, is_locked
+from benchsuite.memory import memory_warning, replay_buffer_bytes
+
+
+def _spec(out, **fields):
+    base = dict(
+        algo=["td3"],
+        env=["Pendulum-v1"],
+        steps=200,
+        eval_every=100,
+        eval_episodes=1,
+        out=str(out),
+        set={"learning_starts": 50, "net_arch": [16]},
+    )
+    (spec,) = expand(build_experiment({}, {**base, **fields}))
+    return spec
+
+
+def test_a_locked_run_is_not_touched(tmp_path):
+    spec = _spec(tmp_path)
+    harness.prepare_dir(spec)
+    with RunLock(spec.run_dir) as lock:
+        assert lock.acquire()
+        assert is_locked(spec.run_dir)
+        assert harness.execute(spec)["status"] == "locked"
+        assert not (spec.run_dir / "metrics.jsonl").exists()
+    assert not is_locked(spec.run_dir)
+    assert harness.execute(spec)["status"] == "done"
+
+
+def test_lock_held_by_another_process_and_freed_when_it_dies(tmp_path):
+    code = (
+        "import sys, time; from pathlib import Path; from benchsuite.lock import RunLock;"
+        "l = RunLock(Path(sys.argv[1])); assert l.acquire(); print('held', flush=True);"
+        "time.sleep(60)"
+    )
+    holder = subprocess.Popen(
+        [sys.executable, "-c", code, str(tmp_path)], stdout=subprocess.PIPE, text=True
+    )
+    assert holder.stdout.readline().strip() == "held"
+    assert is_locked(tmp_path) and not RunLock(tmp_path).acquire()
+    holder.kill()
+    holder.wait()
+    time.sleep(0.1)
+    assert not is_locked(tmp_path)
+
+
+def test_threads_per_run_never_oversubscribe():
+    assert threads_per_run(1, cores=2) == 2
+    assert threads_per_run(2, cores=2) == 1
+    assert threads_per_run(8, cores=2) == 1
+    assert threads_per_run(3, cores=16) == 5
+
+
+def test_memory_warning_counts_concurrent_buffers(tmp_path):
+    spec = _spec(tmp_path, set={"buffer_size": 1_000_000})
+    per_run = replay_buffer_bytes(spec)
+    # Pendulum: obs 3 (float64, twice), action 1 (float32), reward/done/timeout (float32).
+    assert per_run == 1_000_000 * (2 * 3 * 8 + 4 + 12)
+    assert memory_warning([spec, spec], concurrent=2, available=2 * per_run) is None
+    warning = memory_warning([spec, spec], concurrent=2, available=per_run)
+    assert warning and "Lower --workers" in warning

@@ -1,0 +1,120 @@
+"""The Ray executor end to end against a real Ray head started on 127.0.0.1."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from benchsuite.results import read_jsonl
+from tests.conftest import TINY
+
+RAY = Path(sys.executable).parent / "ray"
+BENCH = [sys.executable, "-c", "from benchsuite.cli import main; main()"]
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def ray_head():
+    pytest.importorskip("ray")
+    port = _free_port()
+    temp_dir = tempfile.mkdtemp(prefix="ray-", dir="/tmp")  # short: AF_UNIX paths <= 107 bytes
+    env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
+    start = subprocess.run(
+        [
+            str(RAY),
+            "start",
+            "--head",
+            "--node-ip-address",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--num-cpus",
+            "2",
+            "--include-dashboard",
+            "false",
+            "--disable-usage-stats",
+            "--temp-dir",
+            temp_dir,
+        ],
+        capture_output=True,
+        text=True,
+        timeout=180,
+        env=env,
+    )
+    assert start.returncode == 0, start.stderr[-2000:]
+    try:
+        yield f"127.0.0.1:{port}"
+    finally:
+        subprocess.run([str(RAY), "stop", "--force"], capture_output=True, timeout=120, env=env)
+        shutil.rmtree(temp_dir, ignore_errors=True)
+
+
+@pytest.mark.slow
+def test_grid_on_a_local_ray_head(ray_head, tmp_path):
+    out = tmp_path / "shared"
+    result = subprocess.run(
+        [
+            *BENCH,
+            "run",
+            "--algo",
+            "td3,sac",
+            "--env",
+            "Pendulum-v1",
+            "--seeds",
+            "1",
+            "--out",
+            str(out),
+            *TINY,
+            "--executor",
+            "ray",
+            "--ray-address",
+            ray_head,
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    for algo in ("td3", "sac"):
+        rdir = out / "default" / "Pendulum-v1" / algo / "seed-0"
+        summary = json.loads((rdir / "summary.json").read_text())
+        assert summary["status"] == "done"
+        assert summary["fingerprint"]["torch_threads"] == 1
+        assert [m["step"] for m in read_jsonl(rdir / "metrics.jsonl")] == [150, 300]
+
+
+def test_ray_missing_gives_install_hint(bench, tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
+    result = bench(
+        "run",
+        "--algo",
+        "td3",
+        "--env",
+        "Pendulum-v1",
+        "--out",
+        str(tmp_path / "r"),
+        "--executor",
+        "ray",
+        "--ray-address",
+        "127.0.0.1:1",
+    )
+    assert result.code == 2 and "pip install 'benchsuite[ray]'" in result.err
+    assert not (tmp_path / "r").exists()
+
+
+def test_ray_needs_an_address(bench, tmp_path):
+    result = bench("run", "--algo", "td3", "--env", "Pendulum-v1", "--executor", "ray")
+    assert result.code == 2 and "--ray-address" in result.err

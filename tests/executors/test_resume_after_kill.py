@@ -1,0 +1,127 @@
+"""Crash safety: SIGKILL a grid mid-way, rerun it, and get what an uninterrupted run gets."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from benchsuite.results import read_jsonl
+
+pytestmark = pytest.mark.slow
+
+ARGS = [
+    "--algo",
+    "td3",
+    "--env",
+    "Pendulum-v1",
+    "--seeds",
+    "1",
+    "--steps",
+    "1600",
+    "--eval-every",
+    "200",
+    "--eval-episodes",
+    "2",
+    "--checkpoint-every",
+    "400",
+    "--set",
+    "learning_starts=100",
+    "--set",
+    "net_arch=[32,32]",
+    "--set",
+    "batch_size=32",
+    "--workers",
+    "1",
+]
+BENCH = [sys.executable, "-c", "from benchsuite.cli import main; main()"]
+
+
+def _run_dir(out: Path) -> Path:
+    return out / "default" / "Pendulum-v1" / "td3" / "seed-0"
+
+
+def _bench(out: Path, *extra: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [*BENCH, "run", *ARGS, "--out", str(out), *extra],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def _wait_for(predicate, timeout: float = 120.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < deadline, "timed out waiting"
+        time.sleep(0.1)
+
+
+def _evals(out: Path) -> list[dict]:
+    return list(read_jsonl(_run_dir(out) / "metrics.jsonl"))
+
+
+def test_sigkill_then_rerun_matches_uninterrupted_run(tmp_path):
+    reference = tmp_path / "reference"
+    assert _bench(reference).returncode == 0
+
+    crashed = tmp_path / "crashed"
+    proc = subprocess.Popen(
+        [*BENCH, "run", *ARGS, "--out", str(crashed)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    # Kill the whole process group once a checkpoint exists and training has gone past it.
+    _wait_for(
+        lambda: (
+            (_run_dir(crashed) / "checkpoint" / "harness.pt").exists() and len(_evals(crashed)) >= 3
+        )
+    )
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (_run_dir(crashed) / "summary.json").exists()
+
+    rerun = _bench(crashed)
+    assert rerun.returncode == 0, rerun.stderr
+    assert "1 resuming" in rerun.stdout
+    steps = [m["step"] for m in _evals(crashed)]
+    assert steps == list(range(200, 1601, 200))  # strictly increasing, none missing or doubled
+    summary = json.loads((_run_dir(crashed) / "summary.json").read_text())
+    assert summary["status"] == "done" and summary["steps_done"] == 1600
+    # Exact resume: networks, optimizers, buffer, env state and RNGs all come back.
+    assert [m["eval_return_mean"] for m in _evals(crashed)] == [
+        m["eval_return_mean"] for m in _evals(reference)
+    ]
+
+
+def test_sigterm_checkpoints_marks_interrupted_and_resumes(tmp_path):
+    out = tmp_path / "r"
+    proc = subprocess.Popen(
+        [*BENCH, "run", *ARGS, "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    _wait_for(lambda: len(_evals(out)) >= 1)
+    proc.send_signal(signal.SIGTERM)  # to the parent only: it forwards a stop request
+    stdout, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stdout
+    summary = json.loads((_run_dir(out) / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    stopped_at = summary["steps_done"]
+    assert 0 < stopped_at < 1600
+    assert (_run_dir(out) / "checkpoint" / "harness.pt").exists()
+    status = subprocess.run([*BENCH, "status", str(out)], capture_output=True, text=True)
+    assert "interrupted" in status.stdout
+
+    rerun = _bench(out)
+    assert rerun.returncode == 0, rerun.stderr
+    steps = [m["step"] for m in _evals(out)]
+    assert steps == list(range(200, 1601, 200))
