@@ -1,0 +1,248 @@
+"""The report's figures, one file per kind with one subplot per task, as PNG and PDF.
+
+Figures are drawn on bare `matplotlib.figure.Figure` objects (Agg canvas for PNG, no pyplot
+global state), so reports can be built in worker threads or tests without a display.
+Kinds: learning curves with std bands; final score vs training wall-clock (paper Fig. 7);
+active actors over steps (Fig. 8, bottom row); selection ratios; bandit actor positions
+over time (Fig. 4) when bandit runs are present.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from benchsuite.report.align import align, band, common_grid
+from benchsuite.report.dataset import Dataset
+from benchsuite.report.loader import Run
+from benchsuite.report.tables import mean_selection
+
+PNG_DPI = 90
+# A fixed title height skips matplotlib's per-axes title auto-positioning (a costly
+# bounding-box pass); small fonts keep 4 subplots per row readable.
+_RC = {"axes.titley": 1.0, "axes.titlesize": "medium", "axes.labelsize": "small",
+       "xtick.labelsize": "small", "ytick.labelsize": "small"}
+_COLORS = [
+    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+    "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf",
+]
+
+
+@dataclass(frozen=True)
+class FigureFile:
+    """A written figure: its name, title, caption and the PNG and PDF paths."""
+
+    name: str
+    title: str
+    caption: str
+    png: Path
+    pdf: Path
+
+
+def _color(data: Dataset, method: str) -> str:
+    return _COLORS[data.methods.index(method) % len(_COLORS)]
+
+
+def _subplots(n: int, title: str) -> tuple[Figure, list[Axes]]:
+    """A figure with n subplots in a grid at most 4 wide; unused axes hidden.
+
+    Margins are fixed in inches (top: title, bottom: legend) instead of a layout engine:
+    constrained layout doubles the drawing time, which dominates the report's runtime.
+    """
+    ncols = min(4, max(1, n))
+    nrows = max(1, math.ceil(n / ncols))
+    width, height = 3.4 * ncols, 2.7 * nrows + 1.0
+    fig = Figure(figsize=(width, height))
+    fig.subplots_adjust(left=0.75 / width, right=1 - 0.15 / width, top=1 - 0.55 / height,
+                        bottom=0.95 / height, wspace=0.45, hspace=0.6)
+    axes = list(fig.subplots(nrows, ncols, squeeze=False).ravel())
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    for ax in axes[:n]:
+        ax.locator_params(nbins=4)  # fewer ticks: tick creation is most of the draw time
+    fig.suptitle(title)
+    return fig, axes[:n]
+
+
+def _legend(fig: Figure, axes: Sequence[Axes]) -> None:
+    handles, labels = {}, []
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            if label not in handles:
+                handles[label] = handle
+                labels.append(label)
+    if labels:
+        fig.legend([handles[x] for x in labels], labels, loc="lower center",
+                   ncols=min(6, len(labels)), fontsize="small")
+
+
+def _save(fig: Figure, out_dir: Path, name: str, title: str, caption: str) -> FigureFile:
+    png, pdf = out_dir / f"{name}.png", out_dir / f"{name}.pdf"
+    fig.savefig(png, dpi=PNG_DPI, pil_kwargs={"compress_level": 1})
+    fig.savefig(pdf)
+    return FigureFile(name, title, caption, png, pdf)
+
+
+def _ylabel(data: Dataset, task: str) -> str:
+    return "success rate" if data.is_goal(task) else "return"
+
+
+def _curve_band(runs: Sequence[Run], key: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Grid, mean and std of metric `key` over runs aligned on a common step grid."""
+    curves = [(r.metrics.column("step"), r.metrics.column(key)) for r in runs]
+    grid = common_grid([s for s, _ in curves])
+    mean, std, _ = band(align(curves, grid))
+    return grid, mean, std
+
+
+def _plot_bands(data: Dataset, ax: Axes, task: str, key_of: Callable[[Run], str]) -> None:
+    for method in data.methods:
+        runs = [r for r in data.cell(task, method) if r.metrics.n_evals]
+        if not runs:
+            continue
+        grid, mean, std = _curve_band(runs, key_of(runs[0]))
+        color = _color(data, method)
+        ax.plot(grid, mean, color=color, lw=1.2, label=method)
+        ax.fill_between(grid, mean - std, mean + std, color=color, alpha=0.2, lw=0)
+
+
+def learning_curves(data: Dataset, out_dir: Path) -> FigureFile:
+    """Mean +- std of the scored metric over steps, per task, every run with metrics."""
+    fig, axes = _subplots(len(data.tasks), "Learning curves")
+    for ax, task in zip(axes, data.tasks, strict=True):
+        _plot_bands(data, ax, task, lambda r: r.score_key)
+        ax.set(title=task, xlabel="env steps", ylabel=_ylabel(data, task))
+    _legend(fig, axes)
+    caption = ("Mean ± std over seeds on a common step grid (linear interpolation, no "
+               "extrapolation past a run's last evaluation); failed and unfinished runs "
+               "included where they have evaluations.")
+    return _save(fig, out_dir, "learning_curves", "Learning curves", caption)
+
+
+def _train_time(run: Run) -> float:
+    summary = run.summary or {}
+    value = summary.get("time_train_s")
+    return float(value) if isinstance(value, int | float) else float("nan")
+
+
+def wallclock_scatter(data: Dataset, out_dir: Path) -> FigureFile:
+    """Final score vs training wall-clock per done run, with each method's mean (Fig. 7)."""
+    fig, axes = _subplots(len(data.tasks), "Final score vs training wall-clock")
+    for ax, task in zip(axes, data.tasks, strict=True):
+        for method in data.methods:
+            done = [r for r in data.cell(task, method) if r.status == "done"]
+            xy = np.array([(_train_time(r), data.final(r)) for r in done]).reshape(-1, 2)
+            xy = xy[np.isfinite(xy).all(axis=1)]
+            if not xy.size:
+                continue
+            color = _color(data, method)
+            ax.scatter(xy[:, 0], xy[:, 1], s=10, color=color, alpha=0.4)
+            ax.scatter(*xy.mean(axis=0), s=60, color=color, edgecolor="k", label=method)
+        ax.set(title=task, xlabel="training time [s]", ylabel=f"final {_ylabel(data, task)}")
+    _legend(fig, axes)
+    caption = ("Small dots: done runs; large dots: their mean. Upper left is better. "
+               + data.rule.describe())
+    return _save(fig, out_dir, "return_vs_wallclock", "Final score vs wall-clock", caption)
+
+
+def _ensemble_tasks(data: Dataset, key: str) -> list[str]:
+    return [t for t in data.tasks if any(_is_ensemble(r, key) for m in data.methods
+                                         for r in data.cell(t, m))]
+
+
+def _is_ensemble(run: Run, key: str) -> bool:
+    if key == "active_actors":
+        column = run.metrics.column("active_actors")
+        return bool(np.nanmax(column, initial=0) > 1) if column.size else False
+    return run.metrics.last_list(key) is not None
+
+
+def active_actors(data: Dataset, out_dir: Path) -> FigureFile | None:
+    """Mean +- std number of active actors over steps for ensemble runs (Fig. 8, bottom)."""
+    tasks = _ensemble_tasks(data, "active_actors")
+    if not tasks:
+        return None
+    fig, axes = _subplots(len(tasks), "Active actors")
+    for ax, task in zip(axes, tasks, strict=True):
+        for method in data.methods:
+            runs = [r for r in data.cell(task, method) if _is_ensemble(r, "active_actors")]
+            if runs:
+                grid, mean, std = _curve_band(runs, "active_actors")
+                color = _color(data, method)
+                ax.plot(grid, mean, color=color, lw=1.2, label=method)
+                ax.fill_between(grid, mean - std, mean + std, color=color, alpha=0.2, lw=0)
+        ax.set(title=task, xlabel="env steps", ylabel="active actors")
+    _legend(fig, axes)
+    caption = "Mean ± std over seeds of ensemble runs (those with more than one actor)."
+    return _save(fig, out_dir, "active_actors", "Active actors over steps", caption)
+
+
+def selection_bars(data: Dataset, out_dir: Path) -> FigureFile | None:
+    """Grouped bars of mean selection ratio per actor rank, per task (Table 1 as a plot)."""
+    tasks = _ensemble_tasks(data, "actor_interactions")
+    if not tasks:
+        return None
+    fig, axes = _subplots(len(tasks), "Actor selection ratios")
+    for ax, task in zip(axes, tasks, strict=True):
+        found = [(m, mean_selection([r for r in data.cell(task, m) if r.status == "done"]))
+                 for m in data.methods]
+        found = [(m, r) for m, r in found if r is not None]
+        width = 0.8 / max(1, len(found))
+        for i, (method, ratios) in enumerate(found):
+            x = np.arange(ratios.size) + i * width
+            ax.bar(x, 100 * ratios, width, color=_color(data, method), label=method)
+        ax.set(title=task, xlabel="actor (by share)", ylabel="interactions [%]")
+    _legend(fig, axes)
+    caption = ("Share of environment interactions per actor at the end of done runs, actors "
+               "sorted by share, mean over seeds.")
+    return _save(fig, out_dir, "selection_ratios", "Actor selection ratios", caption)
+
+
+def _positions(run: Run) -> tuple[np.ndarray, np.ndarray]:
+    """Steps (n,) and first action coordinate per actor (n, n_actors), NaN when pruned."""
+    steps, rows = [], []
+    for step, actions in zip(run.metrics.column("step"), run.metrics.lists["actor_actions"],
+                             strict=True):
+        if actions is None:
+            continue
+        steps.append(step)
+        rows.append([np.nan if a is None else float(np.ravel(a)[0]) for a in actions])
+    width = max((len(r) for r in rows), default=0)
+    matrix = np.full((len(rows), width), np.nan)
+    for i, row in enumerate(rows):
+        matrix[i, : len(row)] = row
+    return np.array(steps), matrix
+
+
+def bandit_positions(data: Dataset, out_dir: Path) -> FigureFile | None:
+    """Actor actions at the probe observation over steps, first seed per method (Fig. 4)."""
+    panels = [(t, m, data.cell(t, m)[0]) for t in data.tasks for m in data.methods
+              if data.cell(t, m) and data.cell(t, m)[0].metrics.last_list("actor_actions")]
+    if not panels:
+        return None
+    fig, axes = _subplots(len(panels), "Bandit actor positions")
+    for ax, (task, method, run) in zip(axes, panels, strict=True):
+        steps, matrix = _positions(run)
+        for actor in range(matrix.shape[1]):
+            ax.plot(steps, matrix[:, actor], marker=".", ms=3, lw=0.8, label=f"actor {actor}")
+        ax.set(title=f"{task} {method} seed {run.seed}", xlabel="env steps", ylabel="action")
+        ax.legend(fontsize="x-small")
+    caption = ("Each actor's action (first coordinate) at the probe observation, per evaluation; "
+               "lines end where an actor is pruned.")
+    return _save(fig, out_dir, "bandit_positions", "Bandit actor positions", caption)
+
+
+def write_figures(data: Dataset, out_dir: Path) -> list[FigureFile]:
+    """Draw every figure kind that has data; write PNG and PDF into `out_dir`."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    makers = (learning_curves, wallclock_scatter, active_actors, selection_bars,
+              bandit_positions)
+    with matplotlib.rc_context(_RC):
+        return [f for f in (make(data, out_dir) for make in makers) if f is not None]

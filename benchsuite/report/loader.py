@@ -1,0 +1,271 @@
+"""Discover and read run directories written by the harness, tolerating bad input.
+
+A run directory is any directory holding `config.yaml` (see the results schema in
+docs/report.md). Reading never raises on a damaged run: problems become human-readable
+warnings and the run is kept with whatever could be read, so one crashed run never
+hides the others from the report.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import yaml
+
+RunStatus = Literal["done", "failed", "unfinished"]
+
+# Scalar metric keys read into float arrays; any other key is ignored unless listed in
+# `_LIST_KEYS`. A key missing from a record becomes NaN at that evaluation.
+_SCALAR_KEYS = (
+    "step",
+    "time_train_s",
+    "time_eval_s",
+    "time_wall_s",
+    "sps",
+    "eval_return_mean",
+    "eval_return_std",
+    "eval_success_rate",
+    "active_actors",
+)
+_LIST_KEYS = ("actor_interactions", "actor_updates", "active_mask", "actor_actions")
+
+_YamlLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml is ~10x faster
+
+
+@dataclass(frozen=True)
+class EnvInfo:
+    """What the harness recorded about the environment of a run."""
+
+    family: str
+    task: str
+    version: str
+    goal_conditioned: bool
+    action_dim: int
+
+
+@dataclass
+class Metrics:
+    """One run's evaluations as columns; every array has shape (n_evals,).
+
+    `lists` holds the per-evaluation diagnostics that are lists (e.g.
+    `actor_interactions`), one entry per evaluation, `None` where a record lacked the key.
+    """
+
+    scalars: dict[str, np.ndarray]
+    lists: dict[str, list[Any]]
+
+    @property
+    def n_evals(self) -> int:
+        """Number of evaluations read."""
+        return int(self.scalars["step"].shape[0])
+
+    def column(self, key: str) -> np.ndarray:
+        """The float column `key`, shape (n_evals,); all-NaN if never recorded."""
+        return self.scalars.get(key, np.full(self.n_evals, np.nan))
+
+    def last_list(self, key: str) -> list[Any] | None:
+        """The last non-null value of list diagnostic `key`, or None."""
+        for value in reversed(self.lists.get(key, [])):
+            if value is not None:
+                return value
+        return None
+
+
+@dataclass
+class Run:
+    """One run directory, read as far as it could be."""
+
+    path: Path
+    run_id: str
+    experiment: str
+    algo: str
+    preset: str | None
+    env: str
+    seed: int
+    steps_budget: int
+    env_info: EnvInfo
+    metrics: Metrics
+    events: list[dict[str, Any]]
+    summary: dict[str, Any] | None
+    status: RunStatus
+    failure: str | None = None
+
+    @property
+    def score_key(self) -> str:
+        """The metric this run is scored by: success rate on goal tasks, else return."""
+        return "eval_success_rate" if self.env_info.goal_conditioned else "eval_return_mean"
+
+
+@dataclass
+class LoadResult:
+    """All runs found under a results folder, plus warnings about damaged input."""
+
+    runs: list[Run] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+
+def discover_run_dirs(root: Path) -> list[Path]:
+    """Every directory under `root` (inclusive) that holds a `config.yaml`, sorted."""
+    if (root / "config.yaml").is_file():
+        return [root]
+    return sorted(p.parent for p in root.rglob("config.yaml") if p.is_file())
+
+
+def load_results(root: Path) -> LoadResult:
+    """Read every run under `root`; unreadable runs are skipped with a warning."""
+    result = LoadResult()
+    for run_dir in discover_run_dirs(root):
+        run = load_run(run_dir, result.warnings)
+        if run is not None:
+            result.runs.append(run)
+    return result
+
+
+def load_run(run_dir: Path, warnings: list[str]) -> Run | None:
+    """Read one run directory; append problems to `warnings`; None if unusable."""
+    config = _read_config(run_dir, warnings)
+    if config is None:
+        return None
+    try:
+        env_info = _env_info(config)
+        algo, env, seed = str(config["algo"]), str(config["env"]), int(config["seed"])
+    except (KeyError, TypeError, ValueError) as exc:
+        warnings.append(f"{run_dir}: config.yaml lacks a required key ({exc!r}); run skipped")
+        return None
+    summary = _read_summary(run_dir, warnings)
+    status, failure = _status(summary)
+    return Run(
+        path=run_dir,
+        run_id=str(config.get("run_id", run_dir.name)),
+        experiment=str(config.get("experiment", "")),
+        algo=algo,
+        preset=None if config.get("preset") is None else str(config["preset"]),
+        env=env,
+        seed=seed,
+        steps_budget=int(config.get("steps") or 0),
+        env_info=env_info,
+        metrics=read_metrics(run_dir / "metrics.jsonl", warnings),
+        events=_read_events(run_dir / "events.jsonl", warnings),
+        summary=summary,
+        status=status,
+        failure=failure,
+    )
+
+
+def _read_config(run_dir: Path, warnings: list[str]) -> dict[str, Any] | None:
+    try:
+        config = yaml.load((run_dir / "config.yaml").read_text(), Loader=_YamlLoader)
+    except (OSError, yaml.YAMLError) as exc:
+        warnings.append(f"{run_dir}: config.yaml unreadable ({exc}); run skipped")
+        return None
+    if not isinstance(config, dict):
+        warnings.append(f"{run_dir}: config.yaml is not a mapping; run skipped")
+        return None
+    return config
+
+
+def _env_info(config: dict[str, Any]) -> EnvInfo:
+    info = config.get("env_info") or {}
+    env = str(config["env"])
+    task, _, version = env.rpartition("-")
+    return EnvInfo(
+        family=str(info.get("family", "other")),
+        task=str(info.get("task", task or env)),
+        version=str(info.get("version", version)),
+        goal_conditioned=bool(info.get("goal_conditioned", False)),
+        action_dim=int(info.get("action_dim", 0)),
+    )
+
+
+def _read_summary(run_dir: Path, warnings: list[str]) -> dict[str, Any] | None:
+    path = run_dir / "summary.json"
+    if not path.is_file():
+        warnings.append(f"{run_dir}: no summary.json; counted as unfinished")
+        return None
+    try:
+        summary = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        warnings.append(f"{run_dir}: summary.json unreadable ({exc}); counted as unfinished")
+        return None
+    return summary if isinstance(summary, dict) else None
+
+
+def _status(summary: dict[str, Any] | None) -> tuple[RunStatus, str | None]:
+    """Map summary.json to the report's three statuses and a failure description."""
+    if summary is None:
+        return "unfinished", None
+    if summary.get("status") == "done":
+        return "done", None
+    if summary.get("status") == "failed":
+        failure = summary.get("failure") or {}
+        kind = failure.get("kind", "unknown") if isinstance(failure, dict) else "unknown"
+        message = failure.get("message", "") if isinstance(failure, dict) else ""
+        return "failed", f"{kind}: {message}".rstrip(": ")
+    return "unfinished", None
+
+
+def _read_jsonl(path: Path, warnings: list[str]) -> list[dict[str, Any]]:
+    """Parse a JSON-lines file; a bad last line (crash mid-write) is skipped with a warning."""
+    try:
+        lines = path.read_text().splitlines()
+    except OSError:
+        return []
+    records: list[dict[str, Any]] = []
+    for number, line in enumerate(lines, start=1):
+        if not line.strip():
+            continue
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError:
+            where = "truncated last line" if number == len(lines) else f"bad line {number}"
+            warnings.append(f"{path}: {where} skipped")
+            continue
+        if isinstance(record, dict):
+            records.append(record)
+    return records
+
+
+def read_metrics(path: Path, warnings: list[str]) -> Metrics:
+    """Read `metrics.jsonl` into columns; records without a numeric `step` are dropped."""
+    if not path.is_file():
+        warnings.append(f"{path.parent}: no metrics.jsonl; run has no evaluations")
+    records = [r for r in _read_jsonl(path, warnings) if _is_number(r.get("step"))]
+    records.sort(key=lambda r: r["step"])
+    scalars = {key: _column(records, key) for key in _SCALAR_KEYS}
+    lists = {key: [r.get(key) for r in records] for key in _LIST_KEYS}
+    return Metrics(scalars=scalars, lists=lists)
+
+
+def _read_events(path: Path, warnings: list[str]) -> list[dict[str, Any]]:
+    return _read_jsonl(path, warnings) if path.is_file() else []
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _column(records: list[dict[str, Any]], key: str) -> np.ndarray:
+    """Float column of `key` over records, shape (n,); absent, null, non-numeric -> NaN.
+
+    Infinite values also become NaN (a diverged evaluation has no usable score).
+    """
+    values = [r.get(key) for r in records]
+    try:
+        column = np.array(values, dtype=float)  # fast path: numbers and None (-> NaN)
+    except (TypeError, ValueError):
+        column = np.array([_as_float(v) for v in values])
+    return np.where(np.isfinite(column), column, np.nan)
+
+
+def _as_float(value: Any) -> float:
+    """A JSON value as float; non-numbers (absent, null, text) become NaN."""
+    if isinstance(value, bool):
+        return float(value)
+    if isinstance(value, int | float) and math.isfinite(value):
+        return float(value)
+    return math.nan

@@ -1,0 +1,221 @@
+"""Render plain-data tables to Markdown, CSV, LaTeX, HTML and rich (terminal).
+
+Marks: best is bold in every format; second best is underlined where the format can
+(LaTeX, HTML, terminal) and italic in Markdown, which has no underline. CSV has no styling,
+so marks become a trailing " [best]" / " [second]" on the cell text.
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import io
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from rich.markup import escape
+from rich.table import Table as RichTable
+
+from benchsuite.report.tables import Cell, Table
+
+EXTENSIONS = {"md": "md", "csv": "csv", "latex": "tex", "html": "html"}
+
+
+@dataclass(frozen=True)
+class FigureRef:
+    """A figure for the HTML page: title, caption and PNG bytes."""
+
+    title: str
+    caption: str
+    png: bytes
+
+
+def _groups(table: Table) -> list[tuple[str, list[list[Cell]]]]:
+    """Consecutive rows sharing a group title, in order."""
+    out: list[tuple[str, list[list[Cell]]]] = []
+    for row in table.rows:
+        if not out or out[-1][0] != row.group:
+            out.append((row.group, []))
+        out[-1][1].append(row.cells)
+    return out
+
+
+# ---------------------------------------------------------------- Markdown
+def _md_escape(text: str) -> str:
+    return text.replace("|", "\\|").replace("*", "\\*").replace("_", "\\_")
+
+
+def _md_cell(cell: Cell) -> str:
+    text = _md_escape(cell.text)
+    if cell.mark == "best":
+        return f"**{text}**"
+    return f"_{text}_" if cell.mark == "second" else text
+
+
+def to_markdown(table: Table) -> str:
+    """A GitHub-flavoured Markdown section: title, table (group rows in bold), notes."""
+    lines = [f"## {table.title}", ""]
+    if table.rows:
+        lines.append("| " + " | ".join(_md_escape(h) for h in table.header) + " |")
+        lines.append("|" + "---|" * len(table.header))
+        blanks = [""] * (len(table.header) - 1)
+        for group, rows in _groups(table):
+            if group:
+                lines.append("| " + " | ".join([f"**{_md_escape(group)}**", *blanks]) + " |")
+            lines += ["| " + " | ".join(_md_cell(c) for c in cells) + " |" for cells in rows]
+        lines.append("")
+    lines += [f"- {_md_escape(note)}" for note in table.notes]
+    return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------- CSV
+def _csv_text(cell: Cell) -> str:
+    return f"{cell.text} [{cell.mark}]" if cell.mark else cell.text
+
+
+def to_csv(table: Table) -> str:
+    """One header line and one line per row; a leading "Group" column if rows are grouped."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    prefix = ["Group"] if table.grouped else []
+    writer.writerow([*prefix, *table.header])
+    for row in table.rows:
+        writer.writerow([*([row.group] if table.grouped else []), *map(_csv_text, row.cells)])
+    return buffer.getvalue()
+
+
+# ---------------------------------------------------------------- LaTeX
+_LATEX_SPECIAL = {
+    "\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#",
+    "_": r"\_", "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\^{}",
+    "±": r"$\pm$",
+}
+
+
+def latex_escape(text: str) -> str:
+    """Escape LaTeX special characters; "±" becomes $\\pm$."""
+    return "".join(_LATEX_SPECIAL.get(ch, ch) for ch in text)
+
+
+def _latex_cell(cell: Cell) -> str:
+    text = latex_escape(cell.text)
+    if cell.mark == "best":
+        return rf"\textbf{{{text}}}"
+    return rf"\underline{{{text}}}" if cell.mark == "second" else text
+
+
+def to_latex(table: Table) -> str:
+    """A `table` float holding a `tabular` (no packages needed), notes as a footnote-size block."""
+    n = len(table.header)
+    lines = [
+        r"\begin{table}[t]", r"\centering", rf"\caption{{{latex_escape(table.title)}}}",
+        rf"\begin{{tabular}}{{l{'c' * (n - 1)}}}", r"\hline",
+        " & ".join(latex_escape(h) for h in table.header) + r" \\", r"\hline",
+    ]
+    for group, rows in _groups(table):
+        if group:
+            lines.append(rf"\multicolumn{{{n}}}{{l}}{{\textit{{{latex_escape(group)}}}}} \\")
+        lines += [" & ".join(_latex_cell(c) for c in cells) + r" \\" for cells in rows]
+    lines += [r"\hline", r"\end{tabular}"]
+    if table.notes:
+        lines.append(r"\par\footnotesize " + " ".join(latex_escape(n) for n in table.notes))
+    lines.append(r"\end{table}")
+    return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------- HTML
+def _html_cell(cell: Cell) -> str:
+    text = html.escape(cell.text)
+    if cell.mark == "best":
+        text = f"<strong>{text}</strong>"
+    elif cell.mark == "second":
+        text = f"<u>{text}</u>"
+    return f"<td>{text}</td>"
+
+
+def to_html_fragment(table: Table) -> str:
+    """A <section> with the title, a <table> and the notes; well-formed XHTML."""
+    n = len(table.header)
+    parts = [f"<section><h2>{html.escape(table.title)}</h2>"]
+    if table.rows:
+        head = "".join(f"<th>{html.escape(h)}</th>" for h in table.header)
+        parts.append(f"<table><thead><tr>{head}</tr></thead><tbody>")
+        for group, rows in _groups(table):
+            if group:
+                parts.append(f'<tr class="group"><th colspan="{n}">{html.escape(group)}</th></tr>')
+            parts += ["<tr>" + "".join(map(_html_cell, cells)) + "</tr>" for cells in rows]
+        parts.append("</tbody></table>")
+    parts += [f'<p class="note">{html.escape(note)}</p>' for note in table.notes]
+    parts.append("</section>")
+    return "\n".join(parts)
+
+
+_CSS = (
+    "body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}"
+    "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px}"
+    "tr.group th{background:#eee;text-align:left}.note{color:#555;font-size:90%}"
+    "img{max-width:100%}.warn{color:#a60}"
+)
+
+
+def _html_figure(fig: FigureRef) -> str:
+    data = base64.b64encode(fig.png).decode("ascii")
+    return (
+        f"<figure><img alt=\"{html.escape(fig.title)}\" src=\"data:image/png;base64,{data}\"/>"
+        f"<figcaption>{html.escape(fig.caption)}</figcaption></figure>"
+    )
+
+
+def to_html_page(
+    title: str,
+    tables: Sequence[Table],
+    figures: Sequence[FigureRef] = (),
+    warnings: Sequence[str] = (),
+) -> str:
+    """One self-contained XHTML page: tables, figures as base64 PNG, then input warnings."""
+    body = [f"<h1>{html.escape(title)}</h1>", *map(to_html_fragment, tables)]
+    if figures:
+        images = "".join(map(_html_figure, figures))
+        body.append(f"<section><h2>Figures</h2>{images}</section>")
+    if warnings:
+        items = "".join(f"<li>{html.escape(w)}</li>" for w in warnings)
+        body.append(f'<section><h2>Input warnings</h2><ul class="warn">{items}</ul></section>')
+    return (
+        '<!DOCTYPE html>\n<html xmlns="http://www.w3.org/1999/xhtml" lang="en">\n'
+        f'<head><meta charset="utf-8"/><title>{html.escape(title)}</title>'
+        f"<style>{_CSS}</style></head>\n<body>\n" + "\n".join(body) + "\n</body>\n</html>\n"
+    )
+
+
+# ---------------------------------------------------------------- rich (terminal)
+def _rich_cell(cell: Cell) -> str:
+    text = escape(cell.text)
+    if cell.mark == "best":
+        return f"[bold]{text}[/bold]"
+    return f"[underline]{text}[/underline]" if cell.mark == "second" else text
+
+
+def to_rich(table: Table) -> RichTable:
+    """A rich Table for the terminal; group titles become bold section rows."""
+    out = RichTable(title=table.title, caption="\n".join(map(escape, table.notes)),
+                    caption_justify="left", show_lines=False)
+    for column in table.header:
+        out.add_column(escape(column))
+    for group, rows in _groups(table):
+        if group:
+            out.add_section()
+            out.add_row(f"[bold cyan]{escape(group)}[/bold cyan]")
+        for cells in rows:
+            out.add_row(*map(_rich_cell, cells))
+    return out
+
+
+RENDERERS = {"md": to_markdown, "csv": to_csv, "latex": to_latex}
+
+
+def render(table: Table, fmt: str) -> str:
+    """The file content of `table` in `fmt` (md, csv, latex or html)."""
+    if fmt == "html":
+        return to_html_page(table.title, [table])
+    return RENDERERS[fmt](table)

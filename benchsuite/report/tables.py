@@ -1,0 +1,349 @@
+"""The report's tables as plain data (no formatting to any output language).
+
+- Table 2: tasks x methods, mean +- std of the final score over seeds, best/second marked;
+- aggregate: IQM and mean of min-max normalised scores with bootstrap CIs;
+- improvement: probability of improvement between pairs of methods;
+- efficiency: training wall-clock, training steps/s, final active actors;
+- selection: per-actor selection ratios of ensembles (the paper's Table 1).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from itertools import combinations
+
+import numpy as np
+
+from benchsuite.report.dataset import Dataset
+from benchsuite.report.loader import Run
+from benchsuite.report.stats import (
+    Estimate,
+    Mark,
+    bootstrap_ci,
+    improvement_ci,
+    mean_std,
+    minmax_normalise,
+    rank_marks,
+    task_ranges,
+)
+
+DASH = "-"
+
+
+@dataclass
+class Cell:
+    """One table cell: display text, the number behind it (if any) and its mark."""
+
+    text: str
+    value: float | None = None
+    mark: Mark = None
+
+
+@dataclass
+class Row:
+    """A table row; `group` is a section title ("MuJoCo") or "" for ungrouped tables."""
+
+    group: str
+    cells: list[Cell]
+
+
+@dataclass
+class Table:
+    """A titled table; `name` is the output file stem (e.g. "table2")."""
+
+    name: str
+    title: str
+    header: list[str]
+    rows: list[Row] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def grouped(self) -> bool:
+        """Whether rows carry section titles."""
+        return any(row.group for row in self.rows)
+
+
+def decimals(x: float, goal: bool = False) -> int:
+    """Decimals to show for a score: 2 for success rates and |x| < 10, 1 below 100, else 0."""
+    if goal or abs(x) < 10:
+        return 2
+    return 1 if abs(x) < 100 else 0
+
+
+def fmt_number(x: float, goal: bool = False, digits: int | None = None) -> str:
+    """A score for display with `digits` decimals (default: `decimals(x, goal)`)."""
+    if not np.isfinite(x):
+        return DASH
+    return f"{x:.{decimals(x, goal) if digits is None else digits}f}"
+
+
+def _not_done_note(runs: list[Run]) -> str:
+    """E.g. "1 of 5 failed", "2 of 5 unfinished", "1 failed + 1 unfinished of 5"; or ""."""
+    failed = sum(r.status == "failed" for r in runs)
+    unfinished = sum(r.status == "unfinished" for r in runs)
+    n = len(runs)
+    if failed and unfinished:
+        return f"{failed} failed + {unfinished} unfinished of {n}"
+    if failed:
+        return f"{failed} of {n} failed"
+    return f"{unfinished} of {n} unfinished" if unfinished else ""
+
+
+def _score_cell(data: Dataset, task: str, method: str) -> Cell:
+    runs = data.cell(task, method)
+    if not runs:
+        return Cell(DASH)
+    scores = data.done_scores(task, method)
+    note = _not_done_note(runs)
+    extra = f"; {note}" if note else ""
+    if scores.size == 0:
+        return Cell(f"{DASH} (n=0{extra})")
+    mean, std = mean_std(scores)
+    goal = data.is_goal(task)
+    digits = decimals(mean, goal)
+    text = f"{fmt_number(mean, goal)} ± {fmt_number(std, digits=digits)} (n={scores.size}{extra})"
+    return Cell(text, value=mean)
+
+
+def table2(data: Dataset) -> Table:
+    """Tasks (rows, grouped by family) x methods: mean +- std of done runs' final scores."""
+    table = Table("table2", "Final performance (Table 2)", ["Task", *data.methods])
+    for task in data.tasks:
+        cells = [_score_cell(data, task, m) for m in data.methods]
+        # Rank at display precision, so that cells which read the same share a mark.
+        goal = data.is_goal(task)
+        shown = [float("nan") if c.value is None else float(fmt_number(c.value, goal))
+                 for c in cells]
+        for cell, mark in zip(cells, rank_marks(shown), strict=True):
+            cell.mark = mark
+        label = f"{task} (success rate)" if data.is_goal(task) else task
+        table.rows.append(Row(data.family(task), [Cell(label), *cells]))
+    table.notes = [
+        data.rule.describe(),
+        "Cells: mean ± std (population, ddof=0) over seeds of runs with status done; "
+        "n = seeds counted. Failed or unfinished runs are counted as 'k of n' but not "
+        "scored; their curves still appear in the figures.",
+        "Goal-conditioned tasks are scored by evaluation success rate in [0, 1], others by "
+        "mean evaluation return.",
+        "Best per task in bold, second best underlined (italic in Markdown); values equal "
+        "at the shown precision share a mark.",
+    ]
+    return table
+
+
+def _nan(value: float | None) -> float:
+    return float("nan") if value is None else value
+
+
+def common_tasks(data: Dataset, methods: Sequence[str]) -> list[str]:
+    """Tasks on which every one of `methods` has at least one scored, done run."""
+    return [t for t in data.tasks if all(data.done_scores(t, m).size for m in methods)]
+
+
+def score_matrix(data: Dataset, method: str, tasks: Sequence[str]) -> np.ndarray:
+    """(num_runs x num_tasks) final scores, raw, truncated to the smallest seed count.
+
+    rliable's estimators need the same number of runs per task; the first n runs by
+    seed are kept, n being the smallest count over `tasks`.
+    """
+    columns = [data.done_scores(t, method) for t in tasks]
+    n = min(c.size for c in columns)
+    return np.stack([c[:n] for c in columns], axis=1)
+
+
+def _ranges(data: Dataset, tasks: Sequence[str]) -> list[tuple[float, float]]:
+    pooled = [np.concatenate([data.done_scores(t, m) for m in data.methods]) for t in tasks]
+    return task_ranges(pooled)
+
+
+def _ci_text(est: Estimate) -> str:
+    return f"{est.point:.3f} [{est.low:.3f}, {est.high:.3f}]"
+
+
+def aggregate_table(data: Dataset, reps: int = 2000, seed: int = 0) -> Table:
+    """Per method: IQM and mean of normalised final scores, 95% stratified-bootstrap CIs."""
+    header = ["Algorithm", "IQM [95% CI]", "Mean [95% CI]", "Tasks", "Runs per task"]
+    table = Table("aggregate", "Aggregate normalised score", header)
+    tasks = common_tasks(data, data.methods)
+    if not tasks:
+        table.notes.append("No task on which every algorithm has a finished run: no aggregate.")
+        return table
+    ranges = _ranges(data, tasks)
+    estimates = []
+    for method in data.methods:
+        scores = minmax_normalise(score_matrix(data, method, tasks), ranges)
+        iqm_est = bootstrap_ci(scores, "iqm", reps=reps, seed=seed)
+        mean_est = bootstrap_ci(scores, "mean", reps=reps, seed=seed)
+        estimates.append((iqm_est, mean_est))
+        row = [Cell(method), Cell(_ci_text(iqm_est), iqm_est.point),
+               Cell(_ci_text(mean_est), mean_est.point), Cell(str(len(tasks))),
+               Cell(str(scores.shape[0]))]
+        table.rows.append(Row("", row))
+    for col in (1, 2):
+        marks = rank_marks([_nan(r.cells[col].value) for r in table.rows])
+        for row, mark in zip(table.rows, marks, strict=True):
+            row.cells[col].mark = mark
+    table.notes = _aggregate_notes(data, tasks, reps)
+    return table
+
+
+def _aggregate_notes(data: Dataset, tasks: Sequence[str], reps: int) -> list[str]:
+    notes = [
+        data.rule.describe() + " Only done runs are scored.",
+        "Scores are min-max normalised per task: 0 = the lowest and 1 = the highest final "
+        "score of any run of any algorithm on that task (0.5 if all are equal).",
+        "IQM = interquartile (25% trimmed) mean over all runs x tasks; Mean = mean over "
+        "tasks of per-task means (rliable). 95% CIs: stratified bootstrap over runs "
+        f"within each task, percentile method, {reps} replications.",
+        "Runs per task: each algorithm's scores are truncated to its smallest seed count "
+        "over the tasks (first seeds kept), as rliable requires equal counts.",
+        f"Tasks used ({len(tasks)}): {', '.join(tasks)}.",
+    ]
+    left_out = [t for t in data.tasks if t not in tasks]
+    if left_out:
+        notes.append(
+            f"Left out (not every algorithm has a finished run there): {', '.join(left_out)}."
+        )
+    return notes
+
+
+def default_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
+    """Every unordered pair of methods, in sorted order."""
+    return list(combinations(sorted(methods), 2))
+
+
+def improvement_table(
+    data: Dataset, pairs: Sequence[tuple[str, str]], reps: int = 2000, seed: int = 0
+) -> Table:
+    """Probability of improvement P(A > B) for each pair, on the tasks both have."""
+    header = ["A", "B", "P(A > B) [95% CI]", "Tasks"]
+    table = Table("improvement", "Probability of improvement", header)
+    for a, b in pairs:
+        tasks = common_tasks(data, [a, b])
+        if not tasks:
+            table.rows.append(Row("", [Cell(a), Cell(b), Cell(DASH), Cell("0")]))
+            continue
+        est = improvement_ci(
+            score_matrix(data, a, tasks), score_matrix(data, b, tasks), reps=reps, seed=seed
+        )
+        table.rows.append(
+            Row("", [Cell(a), Cell(b), Cell(_ci_text(est), est.point), Cell(str(len(tasks)))])
+        )
+    table.notes = [
+        "P(A > B): probability that a random run of A beats a random run of B on a task "
+        "(ties count 1/2), averaged over the tasks on which both have finished runs "
+        "(rliable's probability of improvement). 0.5 = no difference.",
+        f"95% CIs: stratified bootstrap, A and B resampled independently, {reps} replications.",
+    ]
+    return table
+
+
+def _mean_std_text(values: Sequence[float], digits: int = 1) -> tuple[str, float | None]:
+    finite = np.array([v for v in values if np.isfinite(v)], dtype=float)
+    if finite.size == 0:
+        return DASH, None
+    mean, std = mean_std(finite)
+    return f"{mean:.{digits}f} ± {std:.{digits}f}", mean
+
+
+def _train_time(run: Run) -> float:
+    summary = run.summary or {}
+    value = summary.get("time_train_s")
+    if isinstance(value, int | float):
+        return float(value)
+    column = run.metrics.column("time_train_s")
+    return float(column[-1]) if column.size else float("nan")
+
+
+def _train_sps(run: Run) -> float:
+    summary = run.summary or {}
+    steps, time = summary.get("steps_done"), summary.get("time_train_s")
+    if not (isinstance(steps, int | float) and isinstance(time, int | float)):
+        step_col, time_col = run.metrics.column("step"), run.metrics.column("time_train_s")
+        if step_col.size == 0:
+            return float("nan")
+        steps, time = step_col[-1], time_col[-1]
+    return float(steps) / float(time) if time and time > 0 else float("nan")
+
+
+def _final_actors(run: Run) -> float:
+    column = run.metrics.column("active_actors")
+    finite = column[np.isfinite(column)]
+    return float(finite[-1]) if finite.size else float("nan")
+
+
+def efficiency_table(data: Dataset) -> Table:
+    """Per task and method: training wall-clock per run, steps/s, final active actors."""
+    header = ["Task", "Algorithm", "Runs done", "Train time per run [s]", "Train steps/s",
+              "Final active actors"]
+    table = Table("efficiency", "Efficiency", header)
+    for task in data.tasks:
+        for method in data.methods:
+            runs = data.cell(task, method)
+            if not runs:
+                continue
+            done = [r for r in runs if r.status == "done"]
+            cells = [Cell(task), Cell(method), Cell(f"{len(done)} of {len(runs)}")]
+            for fn, digits in ((_train_time, 1), (_train_sps, 1), (_final_actors, 2)):
+                text, value = _mean_std_text([fn(r) for r in done], digits)
+                cells.append(Cell(text, value))
+            table.rows.append(Row(data.family(task), cells))
+    table.notes = [
+        "Mean ± std over done runs. Train time excludes evaluation (time_train_s); "
+        "train steps/s = steps done / train time over the whole run.",
+    ]
+    return table
+
+
+def selection_ratios(run: Run) -> np.ndarray | None:
+    """A run's final per-actor share of environment interactions, sorted descending.
+
+    Returns (n_actors,) summing to 1, or None if the run recorded no interactions.
+    Sorted so that index 0 is the most selected actor, as in the paper's Table 1.
+    """
+    counts = run.metrics.last_list("actor_interactions")
+    if not counts:
+        return None
+    values = np.array(counts, dtype=float)
+    total = values.sum()
+    return np.sort(values / total)[::-1] if total > 0 else None
+
+
+def mean_selection(runs: Sequence[Run]) -> np.ndarray | None:
+    """Mean over runs of sorted selection ratios, zero-padded to the largest ensemble."""
+    ratios = [r for r in (selection_ratios(run) for run in runs) if r is not None]
+    if not ratios:
+        return None
+    width = max(r.size for r in ratios)
+    return np.stack([np.pad(r, (0, width - r.size)) for r in ratios]).mean(axis=0)
+
+
+def selection_table(data: Dataset) -> Table:
+    """Per task and ensemble method: mean selection ratio of actor 0..N-1 and final score."""
+    found: list[tuple[str, str, np.ndarray]] = []
+    for task in data.tasks:
+        for method in data.methods:
+            done = [r for r in data.cell(task, method) if r.status == "done"]
+            ratios = mean_selection(done)
+            if ratios is not None:
+                found.append((task, method, ratios))
+    width = max((r.size for _, _, r in found), default=0)
+    header = ["Task", "Algorithm", *(f"Actor {i}" for i in range(width)), "R"]
+    table = Table("selection", "Actor selection ratios (Table 1)", header)
+    for task, method, ratios in found:
+        cells = [Cell(task), Cell(method)]
+        cells += [Cell(f"{100 * r:.2f}%", float(r)) for r in ratios]
+        cells += [Cell(DASH)] * (width - ratios.size)
+        score = data.done_scores(task, method)
+        mean = float(score.mean()) if score.size else float("nan")
+        cells.append(Cell(fmt_number(mean, data.is_goal(task)), mean))
+        table.rows.append(Row(data.family(task), cells))
+    table.notes = [
+        "Share of environment interactions per actor at the end of each done run "
+        "(actor_interactions), actors sorted by share so Actor 0 is the most selected, "
+        "then averaged over seeds. R = mean final score. " + data.rule.describe(),
+    ]
+    if not found:
+        table.notes.append("No ensemble runs with actor_interactions found.")
+    return table

@@ -1,0 +1,184 @@
+"""`report_command` over synthetic results: content, every output format, bad input."""
+
+from __future__ import annotations
+
+import base64
+import csv
+import io
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import matplotlib.image
+import pytest
+from rich.console import Console
+
+from benchsuite.report import report_command
+from benchsuite.report.synthetic import RunSpec, write_runs
+
+REPS = 200
+TABLES = ("table2", "aggregate", "improvement", "efficiency", "selection")
+
+
+def _run(results: Path, out: Path, **kwargs: object) -> tuple[int, str]:
+    console = Console(file=io.StringIO(), width=200)
+    status = report_command(results, out=out, console=console, reps=REPS, **kwargs)  # type: ignore[arg-type]
+    return status, console.file.getvalue()  # type: ignore[attr-defined]
+
+
+@pytest.fixture(scope="module")
+def html_report(module_results: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The html report with figures, built once for the module."""
+    out = tmp_path_factory.mktemp("html")
+    status, _ = _run(module_results, out, fmt="html", figures=True)
+    assert status == 0
+    return out
+
+
+def _csv_rows(path: Path) -> list[dict[str, str]]:
+    return list(csv.DictReader(path.open(newline="", encoding="utf-8")))
+
+
+def test_md_report_prints_tables_and_warnings(results: Path, damaged: dict[str, str]) -> None:
+    status, text = _run(results, results / "report", fmt="md", figures=False)
+    assert status == 0
+    assert "Final performance (Table 2)" in text and "Probability of improvement" in text
+    assert "truncated last line" in text and damaged["truncated"] in text
+    assert "no summary.json" in text
+    assert "18 runs (15 done, 1 failed, 2 unfinished)" in text
+    assert {p.name for p in (results / "report").iterdir()} == {f"{t}.md" for t in TABLES}
+    md = (results / "report" / "table2.md").read_text()
+    assert "mean of the last 3 evaluations" in md
+
+
+def test_table2_cells_counts_and_marks(results: Path, tmp_path: Path) -> None:
+    status, _ = _run(results, tmp_path, fmt="csv", figures=False)
+    assert status == 0
+    rows = {r["Task"]: r for r in _csv_rows(tmp_path / "table2.csv")}
+    # Versions are separate rows, grouped by family; goal task says it is a success rate.
+    assert rows["Hopper-v4"]["Group"] == rows["Hopper-v5"]["Group"] == "MuJoCo"
+    assert rows["FetchPush-v4 (success rate)"]["Group"] == "Fetch"
+    v5 = rows["Hopper-v5"]
+    assert "(n=3; 1 of 4 failed) [best]" in v5["aeap"]  # aeap's level is higher
+    assert "(n=3; 1 of 4 unfinished) [second]" in v5["td3"]
+    assert "(n=1; 1 of 2 unfinished)" in rows["FetchPush-v4 (success rate)"]["aeap"]
+    assert rows["Bandit1D-v0"]["td3"] == "-"
+    mean = float(v5["aeap"].split(" ± ")[0])
+    assert 2500 < mean < 4000
+
+
+def test_final_mode_changes_scores(results: Path, tmp_path: Path) -> None:
+    scores = {}
+    for mode in ("last", "best"):
+        status, _ = _run(results, tmp_path / mode, fmt="csv", final=mode, figures=False)
+        assert status == 0
+        rows = {r["Task"]: r for r in _csv_rows(tmp_path / mode / "table2.csv")}
+        scores[mode] = float(rows["Hopper-v4"]["td3"].split(" ± ")[0])
+        notes = (tmp_path / mode / "notes.txt").read_text()  # CSV has no room for notes
+        assert ("the best evaluation" in notes) == (mode == "best")
+    assert scores["best"] >= scores["last"]
+
+
+def test_aggregate_and_improvement(results: Path, tmp_path: Path) -> None:
+    status, _ = _run(results, tmp_path, fmt="csv", figures=False)
+    assert status == 0
+    agg = {r["Algorithm"]: r for r in _csv_rows(tmp_path / "aggregate.csv")}
+    assert set(agg) == {"aeap", "td3"}
+    assert agg["aeap"]["Tasks"] == "3"  # the bandit has no td3 run: left out
+    point, low, high = map(float, re.findall(r"[\d.]+", agg["aeap"]["IQM [95% CI]"])[:3])
+    assert 0.0 <= low <= point <= high <= 1.0
+    poi = _csv_rows(tmp_path / "improvement.csv")
+    assert [(r["A"], r["B"]) for r in poi] == [("aeap", "td3")]
+    assert float(poi[0]["P(A > B) [95% CI]"].split()[0]) > 0.5
+
+
+def test_chosen_pairs_and_unknown_pair(results: Path, tmp_path: Path) -> None:
+    status, text = _run(results, tmp_path, fmt="csv", figures=False,
+                        pairs=[("td3", "aeap"), ("td3", "nope")])
+    assert status == 0
+    assert "pair td3:nope skipped" in text
+    poi = _csv_rows(tmp_path / "improvement.csv")
+    assert [(r["A"], r["B"]) for r in poi] == [("td3", "aeap")]
+    assert float(poi[0]["P(A > B) [95% CI]"].split()[0]) < 0.5
+
+
+def test_efficiency_and_selection(results: Path, tmp_path: Path) -> None:
+    _run(results, tmp_path, fmt="csv", figures=False)
+    eff = {(r["Task"], r["Algorithm"]): r for r in _csv_rows(tmp_path / "efficiency.csv")}
+    assert eff[("Hopper-v5", "aeap")]["Runs done"] == "3 of 4"
+    assert eff[("Hopper-v5", "aeap")]["Final active actors"].startswith("2.00")
+    assert eff[("Hopper-v5", "td3")]["Final active actors"].startswith("1.00")
+    sel = _csv_rows(tmp_path / "selection.csv")
+    assert {r["Algorithm"] for r in sel} == {"aeap"}
+    shares = [float(sel[0][f"Actor {i}"].rstrip("%")) for i in range(3)]
+    assert shares == sorted(shares, reverse=True) and sum(shares) == pytest.approx(100, abs=0.1)
+
+
+def test_latex_has_the_table_shape(results: Path, tmp_path: Path) -> None:
+    _run(results, tmp_path, fmt="latex", figures=False)
+    tex = (tmp_path / "table2.tex").read_text()
+    spec = re.search(r"\\begin\{tabular\}\{([lc]+)\}", tex)
+    assert spec is not None and len(spec.group(1)) == 3  # Task + aeap + td3
+    body = tex.split(r"\hline")[2]  # between the header rule and the closing rule
+    rows = [line for line in body.splitlines() if line.endswith(r"\\")]
+    cell_rows = [r for r in rows if not r.startswith(r"\multicolumn")]
+    assert len(cell_rows) == 4 and all(r.count(" & ") == 2 for r in cell_rows)
+    assert r"\textbf{" in tex and r"\underline{" in tex and r"$\pm$" in tex
+    assert tex.count(r"\begin{table}") == tex.count(r"\end{table}") == 1
+
+
+def test_html_report_is_well_formed_with_embedded_pngs(html_report: Path) -> None:
+    root = ET.parse(html_report / "report.html").getroot()
+    ns = {"h": "http://www.w3.org/1999/xhtml"}
+    assert len(root.findall(".//h:table", ns)) == len(TABLES)
+    images = root.findall(".//h:img", ns)
+    assert len(images) == 5  # curves, scatter, active actors, selection, bandit
+    for img in images:
+        src = img.get("src", "")
+        assert src.startswith("data:image/png;base64,")
+        assert base64.b64decode(src.split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n"
+    for table in TABLES:
+        ET.parse(html_report / f"{table}.html")
+
+
+def test_figures_are_png_and_pdf_that_open(html_report: Path) -> None:
+    figures = html_report / "figures"
+    names = {"learning_curves", "return_vs_wallclock", "active_actors", "selection_ratios",
+             "bandit_positions"}
+    assert {p.stem for p in figures.glob("*.png")} == names
+    for name in names:
+        image = matplotlib.image.imread(figures / f"{name}.png")
+        assert image.ndim == 3 and image.shape[0] > 100 and image.shape[1] > 100
+        assert (figures / f"{name}.pdf").read_bytes().startswith(b"%PDF")
+
+
+def test_single_algorithm_without_ensembles_skips_empty_figures(tmp_path: Path) -> None:
+    write_runs(tmp_path / "r", [RunSpec("td3", "Hopper-v5", s) for s in range(2)])
+    status, _ = _run(tmp_path / "r", tmp_path / "out", fmt="md")
+    assert status == 0
+    assert {p.stem for p in (tmp_path / "out" / "figures").glob("*.png")} == {
+        "learning_curves", "return_vs_wallclock"}
+    assert "No ensemble runs" in (tmp_path / "out" / "selection.md").read_text()
+
+
+@pytest.mark.parametrize("make", ["missing", "empty", "not_results"])
+def test_bad_results_folder_exits_2(
+    make: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = tmp_path / "results"
+    if make != "missing":
+        folder.mkdir()
+    if make == "not_results":
+        (folder / "data.csv").write_text("a,b\n1,2\n")
+    status, _ = _run(folder, tmp_path / "out", fmt="md")
+    assert status == 2
+    err = capsys.readouterr().err
+    assert "does not exist" in err if make == "missing" else "no runs found" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_bad_arguments_exit_2(results: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert _run(results, results / "o", fmt="docx")[0] == 2
+    assert _run(results, results / "o", final="median")[0] == 2
+    assert _run(results, results / "o", last_k=0)[0] == 2
+    assert "unknown format" in capsys.readouterr().err

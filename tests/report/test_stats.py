@@ -1,0 +1,122 @@
+"""Statistics on tiny hand-checkable arrays."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from rliable import metrics as rly
+
+from benchsuite.report import stats
+
+
+def test_iqm_of_known_set() -> None:
+    # 8 values: the 2 lowest and 2 highest are trimmed, mean(3, 4, 5, 6) = 4.5
+    scores = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0], [7.0, 100.0]])
+    assert stats.iqm(scores) == pytest.approx(4.5)
+
+
+def test_aggregate_mean_is_mean_of_task_means() -> None:
+    scores = np.array([[0.0, 1.0], [2.0, 1.0]])  # task means 1 and 1
+    assert stats.aggregate_mean(scores) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize(("mode", "expected"), [("last", 4.0), ("best", 5.0), ("lastK", 3.5)])
+def test_final_score_modes(mode: stats.FinalMode, expected: float) -> None:
+    values = np.array([1.0, 5.0, 3.0, np.nan, 4.0])  # the NaN is a missing evaluation
+    assert stats.final_score(values, mode, last_k=2) == pytest.approx(expected)
+
+
+def test_final_score_lastk_with_fewer_evals_uses_all() -> None:
+    assert stats.final_score(np.array([2.0, 4.0]), "lastK", last_k=5) == pytest.approx(3.0)
+
+
+def test_final_score_empty_is_nan_and_bad_mode_raises() -> None:
+    assert np.isnan(stats.final_score(np.array([]), "last"))
+    with pytest.raises(ValueError, match="unknown final mode"):
+        stats.final_score(np.array([1.0]), "median")  # type: ignore[arg-type]
+
+
+def test_mean_std_is_population_std() -> None:
+    assert stats.mean_std(np.array([1.0, 3.0])) == (2.0, 1.0)
+
+
+def test_bootstrap_ci_brackets_estimate_and_is_deterministic() -> None:
+    rng = np.random.default_rng(0)
+    scores = rng.normal(size=(5, 3))
+    for statistic in ("iqm", "mean"):
+        est = stats.bootstrap_ci(scores, statistic, reps=200, seed=1)
+        assert est.low <= est.point <= est.high
+        assert est.low < est.high
+        assert est == stats.bootstrap_ci(scores, statistic, reps=200, seed=1)
+
+
+def test_bootstrap_ci_of_constant_scores_is_a_point() -> None:
+    est = stats.bootstrap_ci(np.full((4, 2), 0.7), "iqm", reps=50)
+    assert (est.point, est.low, est.high) == pytest.approx((0.7, 0.7, 0.7))
+
+
+def test_bootstrap_resamples_within_tasks() -> None:
+    # Task 0 always scores 0, task 1 always 1: any stratified resample has mean 0.5 exactly;
+    # resampling across tasks would not.
+    scores = np.array([[0.0, 1.0], [0.0, 1.0], [0.0, 1.0]])
+    est = stats.bootstrap_ci(scores, "mean", reps=100)
+    assert (est.low, est.high) == pytest.approx((0.5, 0.5))
+
+
+def test_vectorised_batches_match_rliable() -> None:
+    rng = np.random.default_rng(2)
+    samples = rng.normal(size=(6, 7, 3))  # 6 replications of a 7 runs x 3 tasks matrix
+    ys = rng.normal(size=(6, 5, 3))
+    ys[0, :, 0] = samples[0, :5, 0]  # some ties
+    assert stats._iqm_batch(samples) == pytest.approx([rly.aggregate_iqm(s) for s in samples])
+    assert stats._mean_batch(samples) == pytest.approx([rly.aggregate_mean(s) for s in samples])
+    expected = [rly.probability_of_improvement(x, y) for x, y in zip(samples, ys, strict=True)]
+    assert stats._poi_batch(samples, ys) == pytest.approx(expected)
+
+
+def test_probability_of_improvement_hand_checked() -> None:
+    x = np.array([[2.0], [3.0]])
+    y = np.array([[1.0], [2.0]])
+    # pairs: 2>1, 2=2 (half), 3>1, 3>2 -> (1 + 0.5 + 1 + 1) / 4
+    assert stats.probability_of_improvement(x, y) == pytest.approx(0.875)
+    est = stats.improvement_ci(x, y, reps=200)
+    assert est.point == pytest.approx(0.875)
+    assert est.low <= est.point <= est.high <= 1.0
+
+
+def test_minmax_normalise_per_task() -> None:
+    scores = np.array([[0.0, 10.0], [5.0, 10.0]])
+    ranges = stats.task_ranges([np.array([0.0, 5.0, 10.0]), np.array([10.0, 10.0])])
+    assert ranges == [(0.0, 10.0), (10.0, 10.0)]
+    expected = np.array([[0.0, 0.5], [0.5, 0.5]])  # task 1 has no spread: 0.5
+    np.testing.assert_allclose(stats.minmax_normalise(scores, ranges), expected)
+
+
+@pytest.mark.parametrize(
+    ("values", "marks"),
+    [
+        ([3.0, 1.0, 2.0], ["best", None, "second"]),
+        ([3.0, 3.0, 1.0, 2.0], ["best", "best", None, "second"]),
+        ([3.0, 2.0, 2.0], ["best", "second", "second"]),
+        ([5.0, 5.0], ["best", "best"]),
+        ([float("nan"), 2.0, 1.0], [None, "best", "second"]),
+        ([], []),
+    ],
+)
+def test_rank_marks_with_ties(values: list[float], marks: list[stats.Mark]) -> None:
+    assert stats.rank_marks(values) == marks
+
+
+def test_bootstrap_interval_agrees_with_rliable_library() -> None:
+    """Our vectorised stratified bootstrap vs rliable.library's (arch-based) one."""
+    from rliable import library as rly_library
+
+    rng = np.random.default_rng(5)
+    scores = rng.normal(size=(10, 4))
+    ours = stats.bootstrap_ci(scores, "iqm", reps=4000)
+    _, intervals = rly_library.get_interval_estimates(
+        {"x": scores}, lambda s: np.array([rly.aggregate_iqm(s)]), reps=4000
+    )
+    low, high = intervals["x"][:, 0]
+    assert ours.low == pytest.approx(low, abs=0.05)
+    assert ours.high == pytest.approx(high, abs=0.05)
