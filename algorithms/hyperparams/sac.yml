@@ -1,4 +1,20 @@
 # Per-environment defaults, RL Baselines3 Zoo style: {env id or glob: {config key: value}}.
 # Applied on top of the SACConfig defaults (Zoo sac.yml MuJoCo entry), below presets/YAML/--set.
+# Zoo sac.yml: Swimmer-v4 is the only tuned MuJoCo entry, with gamma 0.999 (td3.yml: 0.9999).
 Swimmer-v*:
-  gamma: 0.9999
+  gamma: 0.999
+
+# Fetch (gymnasium-robotics v4, HER): the Zoo's tqc.yml FetchPush/FetchSlide/
+# FetchPickAndPlace-v1 block (HerReplayBuffer, strategy future, 4 sampled goals: our HerConfig
+# defaults; entropy coefficient auto-tuned as there): net [512, 512, 512], gamma 0.95,
+# lr 1e-3, tau 0.05, batch 2048, buffer 1e6.
+# learning_starts: that tqc block leaves SB3's default (100); the Zoo's SAC Fetch entries
+# (sac.yml and her.yml FetchReach-v1) set 1000 - we follow those: 20 episodes of 50 steps.
+Fetch*:
+  net_arch: [512, 512, 512]
+  gamma: 0.95
+  learning_rate: 0.001
+  tau: 0.05
+  batch_size: 2048
+  buffer_size: 1000000
+  learning_starts: 1000
