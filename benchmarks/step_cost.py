@@ -1,0 +1,131 @@
+"""Training steps per second past learning starts: SB3 TD3 vs AEAP N=1 vs AEAP N=7.
+
+One process, Hopper-v5, equal networks ([256, 256]) and batch 256, pruning off (kappa larger
+than the run) so N=7 is measured before any pruning. Each contender is built once and warmed
+up to ``learning_starts + warmup`` steps untimed; then the timed windows run in rotation
+(TD3, N=1, N=7, TD3, ...) so machine load drifts hit all three alike. Reported: the median
+steps/s over the windows, and the ratios the issue targets (N=1 / TD3 >= 1.3, N=7 / N=1 >= 0.9).
+
+    .venv/bin/python benchmarks/step_cost.py                # 1 torch thread (the default)
+    .venv/bin/python benchmarks/step_cost.py --threads 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import time
+from collections.abc import Callable
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+HIDDEN = [256, 256]
+BATCH = 256
+
+
+def cpu_model() -> str:
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            if line.startswith("Model name:"):
+                return line.split(":", 1)[1].strip()
+    except (OSError, subprocess.CalledProcessError):
+        pass
+    return platform.processor() or "unknown"
+
+
+def make_sb3_td3(env_id: str, learning_starts: int, seed: int) -> Callable[[int], None]:
+    from stable_baselines3 import TD3
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    env = gym.make(env_id)
+    dim = env.action_space.shape[0]
+    model = TD3(
+        "MlpPolicy",
+        env,
+        learning_rate=1e-3,
+        batch_size=BATCH,
+        learning_starts=learning_starts,
+        action_noise=NormalActionNoise(np.zeros(dim), 0.1 * np.ones(dim)),
+        policy_kwargs=dict(net_arch=HIDDEN),
+        seed=seed,
+        verbose=0,
+    )
+    return lambda n: model.learn(n, reset_num_timesteps=False, log_interval=None)
+
+
+def make_aeap(env_id: str, learning_starts: int, seed: int, n_actors: int) -> Callable[[int], None]:
+    from algorithms.aeap import AEAPAgent, AEAPConfig
+    from benchsuite import BuildContext
+    from envs.gymnasium_generic import describe
+
+    env = gym.make(env_id)
+    env.reset(seed=seed)
+    config = AEAPConfig(
+        n_actors=n_actors,
+        net_arch=HIDDEN,
+        batch_size=BATCH,
+        learning_starts=learning_starts,
+        kappa=10**12,  # no pruning during the measurement
+    )
+    ctx = BuildContext(env_info=describe(env_id, env, "mujoco"), seed=seed)
+    agent = AEAPAgent(config, env, ctx)
+    return agent.learn
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="Hopper-v5")
+    parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
+    parser.add_argument("--learning-starts", type=int, default=1000)
+    parser.add_argument("--warmup", type=int, default=200, help="untimed steps past starts")
+    parser.add_argument("--steps", type=int, default=1000, help="steps per timed window")
+    parser.add_argument("--repeats", type=int, default=5, help="timed windows per contender")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    np.random.seed(args.seed)
+    contenders: dict[str, Callable[[int], None]] = {
+        "SB3 TD3": make_sb3_td3(args.env, args.learning_starts, args.seed),
+        "AEAP N=1": make_aeap(args.env, args.learning_starts, args.seed, 1),
+        "AEAP N=7": make_aeap(args.env, args.learning_starts, args.seed, 7),
+    }
+    for learn in contenders.values():
+        learn(args.learning_starts + args.warmup)
+    wall: dict[str, list[float]] = {name: [] for name in contenders}
+    cpu: dict[str, list[float]] = {name: [] for name in contenders}
+    for _ in range(args.repeats):
+        for name, learn in contenders.items():
+            start, start_cpu = time.perf_counter(), time.process_time()
+            learn(args.steps)
+            wall[name].append(args.steps / (time.perf_counter() - start))
+            cpu[name].append(args.steps / (time.process_time() - start_cpu))
+
+    print(f"# {args.env}, net {HIDDEN}, batch {BATCH}, torch threads {args.threads}, "
+          f"{args.repeats} windows of {args.steps} steps")
+    print(f"# CPU: {cpu_model()} ({os.cpu_count()} cores), torch {torch.__version__}")
+    print(f"# load average at end: {os.getloadavg()[0]:.2f}")
+    print_table("wall-clock steps/s", wall)
+    print_table("steps per process CPU-second (less sensitive to other load)", cpu)
+
+
+def print_table(title: str, rates: dict[str, list[float]]) -> None:
+    median = {name: statistics.median(r) for name, r in rates.items()}
+    print(f"\n{title}\n| contender | median | windows |\n|---|---|---|")
+    for name, r in rates.items():
+        print(f"| {name} | {median[name]:.0f} | {', '.join(f'{x:.0f}' for x in r)} |")
+    n1_vs_td3 = median["AEAP N=1"] / median["SB3 TD3"]
+    n7_vs_n1 = median["AEAP N=7"] / median["AEAP N=1"]
+    print(f"AEAP N=1 / SB3 TD3 = {n1_vs_td3:.2f} (target >= 1.3); "
+          f"AEAP N=7 / AEAP N=1 = {n7_vs_n1:.2f} (target >= 0.9)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,60 @@
+"""The shared ensemble core: batched actors, twin critics, selection, pruning, bookkeeping.
+
+Generic pieces that the ensemble plugins (AEAP, GAMID, PMOE, users' own) compose; nothing
+here names an algorithm.
+
+- :mod:`.actors`: :class:`ActorEnsemble` (per-member tensors, one batched forward over any
+  subset of members) and :func:`member_optimizers` (one Adam per member).
+- :mod:`.critics`: :class:`TwinCritic` (twin Q networks as one batched network), the TD3 target.
+- :mod:`.selection`: uniform and greedy choice over the active set.
+- :mod:`.pruning`: the dual-criterion pruning rule (:func:`decide`) and :class:`Pruner`.
+- :mod:`.diagnostics`: :class:`EnsembleTracker` (active set, per-member counts, events).
+"""
+
+from benchsuite.ensemble import selection
+from benchsuite.ensemble.actors import (
+    ActorEnsemble,
+    iter_member_parameters,
+    make_adam,
+    member_optimizers,
+    member_seeds,
+)
+from benchsuite.ensemble.critics import (
+    TwinCritic,
+    VectorizedLinear,
+    critic_mse,
+    smoothed_target_actions,
+    td3_target,
+)
+from benchsuite.ensemble.diagnostics import EnsembleTracker
+from benchsuite.ensemble.pruning import (
+    PruneDecision,
+    Pruner,
+    PruningRules,
+    decide,
+    pairwise_mean_distances,
+    performance_threshold,
+    redundancy_threshold,
+)
+
+__all__ = [
+    "ActorEnsemble",
+    "EnsembleTracker",
+    "PruneDecision",
+    "Pruner",
+    "PruningRules",
+    "TwinCritic",
+    "VectorizedLinear",
+    "critic_mse",
+    "decide",
+    "iter_member_parameters",
+    "make_adam",
+    "member_optimizers",
+    "member_seeds",
+    "pairwise_mean_distances",
+    "performance_threshold",
+    "redundancy_threshold",
+    "selection",
+    "smoothed_target_actions",
+    "td3_target",
+]

@@ -1,0 +1,143 @@
+"""A batched ensemble of deterministic MLP actors with per-member parameters and optimizers.
+
+Two traps shape this module (DESIGN.md, "Ensembles"):
+
+1. *One Adam over stacked weights moves every member.* Adam keeps running moments, so a member
+   whose gradient is zero still moves by ``m / (sqrt(v) + eps)`` from its past moments. Here
+   every member owns its own parameter tensors and its own ``torch.optim.Adam``
+   (:func:`member_optimizers`): stepping member k's optimizer touches member k only, and the
+   others stay bit-for-bit unchanged.
+2. *Masking pruned members still pays for them.* Every forward takes the member indices to
+   compute; callers pass the active set, so pruned members are simply absent from the compute.
+
+The hot path of a one-actor-per-step algorithm (AEAP) runs a single member
+(:meth:`ActorEnsemble.forward_member`: plain ``addmm``, no stacking), so its cost does not
+depend on the ensemble size. Several members run as one batched network
+(:meth:`ActorEnsemble.forward`): their per-member weights are stacked on the fly into
+``[E, in, out]`` and applied with ``torch.baddbmm``. The stack is a copy of the selected
+members' weights (a few hundred KB for [256, 256] nets), cheap next to the matmuls, and
+gradients flow back through it into each member's own tensors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator, Sequence
+
+import numpy as np
+import torch
+from torch import nn
+
+
+def member_seeds(seed: int, n_members: int) -> list[int]:
+    """One independent 63-bit torch seed per member, derived from ``seed`` (SeedSequence)."""
+    children = np.random.SeedSequence(seed).spawn(n_members)
+    return [int(c.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1)) for c in children]
+
+
+class ActorEnsemble(nn.Module):
+    """``n_members`` deterministic actors ``obs -> tanh(MLP(obs))`` in ``[-1, 1]^action_dim``.
+
+    Member m's layer l is ``weights[m][l]: [in, out]`` and ``biases[m][l]: [out]`` (x @ W + b),
+    ReLU between hidden layers, tanh on the output. Initialisation is orthogonal (gain sqrt(2)
+    on hidden layers, 1 on the output layer) with zero biases, each member drawn from its own
+    ``torch.Generator`` stream seeded from ``seed``, so member m's initial weights do not depend
+    on how many members there are.
+    """
+
+    def __init__(
+        self, n_members: int, obs_dim: int, action_dim: int, hidden: Sequence[int], seed: int
+    ) -> None:
+        super().__init__()
+        if n_members < 1:
+            raise ValueError(f"an ensemble needs at least one member, got {n_members}")
+        self.n_members = n_members
+        self.obs_dim = obs_dim
+        self.action_dim = action_dim
+        self.sizes = [obs_dim, *hidden, action_dim]
+        self.weights = nn.ModuleList()
+        self.biases = nn.ModuleList()
+        for member_seed in member_seeds(seed, n_members):
+            weights, biases = self._init_member(torch.Generator().manual_seed(member_seed))
+            self.weights.append(weights)
+            self.biases.append(biases)
+
+    def _init_member(self, gen: torch.Generator) -> tuple[nn.ParameterList, nn.ParameterList]:
+        n_layers = len(self.sizes) - 1
+        weights, biases = nn.ParameterList(), nn.ParameterList()
+        for layer, (n_in, n_out) in enumerate(zip(self.sizes[:-1], self.sizes[1:], strict=True)):
+            gain = 1.0 if layer == n_layers - 1 else float(np.sqrt(2.0))
+            w = torch.empty(n_in, n_out)
+            nn.init.orthogonal_(w, gain=gain, generator=gen)
+            weights.append(nn.Parameter(w))
+            biases.append(nn.Parameter(torch.zeros(n_out)))
+        return weights, biases
+
+    def member_parameters(self, member: int) -> list[nn.Parameter]:
+        """Member ``member``'s tensors, in a fixed order (weights then biases per layer)."""
+        out: list[nn.Parameter] = []
+        for w, b in zip(self.weights[member], self.biases[member], strict=True):  # type: ignore[arg-type]
+            out.extend((w, b))
+        return out
+
+    def forward_member(self, obs: torch.Tensor, member: int) -> torch.Tensor:
+        """One member's actions: obs ``[B, obs_dim]`` -> ``[B, action_dim]``."""
+        weights, biases = self.weights[member], self.biases[member]
+        h = obs
+        last = len(weights) - 1
+        for layer, (w, b) in enumerate(zip(weights, biases, strict=True)):  # type: ignore[arg-type]
+            h = torch.addmm(b, h, w)  # [B, out]
+            h = torch.tanh(h) if layer == last else torch.relu_(h)
+        return h
+
+    def forward(self, obs: torch.Tensor, members: Sequence[int]) -> torch.Tensor:
+        """Several members as one batched network: obs ``[B, obs_dim]`` -> ``[E, B, A]``.
+
+        ``E = len(members)``; row e of the output belongs to member ``members[e]``. Members not
+        listed cost nothing.
+        """
+        members = list(members)
+        if len(members) == 1:
+            return self.forward_member(obs, members[0]).unsqueeze(0)
+        h = obs.unsqueeze(0).expand(len(members), *obs.shape)  # [E, B, obs_dim]
+        last = len(self.sizes) - 2
+        for layer in range(len(self.sizes) - 1):
+            w = torch.stack([self.weights[m][layer] for m in members])  # [E, in, out]
+            b = torch.stack([self.biases[m][layer] for m in members]).unsqueeze(1)  # [E, 1, out]
+            h = torch.baddbmm(b, h, w)  # [E, B, out]
+            h = torch.tanh(h) if layer == last else torch.relu_(h)
+        return h  # [E, B, A]
+
+    def copy_member_(self, member: int, source: ActorEnsemble, source_member: int) -> None:
+        """Overwrite member ``member``'s weights with ``source``'s member ``source_member``."""
+        with torch.no_grad():
+            for dst, src in zip(
+                self.member_parameters(member), source.member_parameters(source_member), strict=True
+            ):
+                dst.copy_(src)
+
+
+def make_adam(params: Iterable[nn.Parameter], lr: float) -> torch.optim.Adam:
+    """``torch.optim.Adam`` with the fused kernel where this torch has it (CPU: torch >= 2.4).
+
+    The fused kernel updates all of an optimizer's tensors in one pass; on a 2-core CPU it
+    steps a [256, 256] twin critic about 2.5x faster than the default per-tensor loop, and
+    agrees with it to ~1e-8 (same algorithm, different rounding order).
+    """
+    params = list(params)
+    try:
+        return torch.optim.Adam(params, lr=lr, fused=True)
+    except (RuntimeError, ValueError, TypeError):
+        return torch.optim.Adam(params, lr=lr)
+
+
+def member_optimizers(ensemble: ActorEnsemble, lr: float) -> list[torch.optim.Adam]:
+    """One Adam per member over that member's tensors only (see the module docstring, trap 1)."""
+    return [make_adam(ensemble.member_parameters(m), lr) for m in range(ensemble.n_members)]
+
+
+def iter_member_parameters(
+    ensemble: ActorEnsemble, members: Sequence[int]
+) -> Iterator[nn.Parameter]:
+    """The tensors of ``members``, member by member (for Polyak updates of a subset)."""
+    for m in members:
+        yield from ensemble.member_parameters(m)

@@ -1,0 +1,136 @@
+"""Twin Q critics as one batched network, and the TD3 target, shared by the TD3-based ensembles.
+
+The critics are always trained together on one loss, so stacking their weights into
+``[n_critics, in, out]`` under a single Adam is exact (Adam is elementwise; one Adam over
+stacked tensors equals one Adam per critic, which equals stable-baselines3's one Adam over
+both critics). Contrast with the actors (``actors.py``), which are updated one at a time.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import torch
+from torch import nn
+
+
+class VectorizedLinear(nn.Module):
+    """E independent linear layers applied at once: ``x [E, B, in] -> [E, B, out]``.
+
+    Weights are ``[E, in, out]`` (``x @ w + b``). Each member is initialised like
+    ``torch.nn.Linear`` (Kaiming-uniform with a = sqrt(5), bias U(-1/sqrt(in), 1/sqrt(in))),
+    with the fan-in taken from the ``in`` axis.
+    """
+
+    def __init__(self, n_members: int, n_in: int, n_out: int, gen: torch.Generator) -> None:
+        super().__init__()
+        weight = torch.empty(n_members, n_in, n_out)
+        bias = torch.empty(n_members, 1, n_out)
+        bound = 1.0 / math.sqrt(n_in)
+        for e in range(n_members):
+            w = torch.empty(n_out, n_in)  # torch's [out, in] layout, so fan-in is n_in
+            nn.init.kaiming_uniform_(w, a=math.sqrt(5), generator=gen)
+            weight[e] = w.T
+            bias[e].uniform_(-bound, bound, generator=gen)
+        self.weight = nn.Parameter(weight)
+        self.bias = nn.Parameter(bias)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.baddbmm(self.bias, x, self.weight)  # [E, B, out]
+
+
+class TwinCritic(nn.Module):
+    """``n_critics`` Q networks ``Q_e(s, a) = MLP_e(concat(s, a))`` evaluated as one network."""
+
+    def __init__(
+        self,
+        obs_dim: int,
+        action_dim: int,
+        hidden: Sequence[int],
+        seed: int,
+        n_critics: int = 2,
+    ) -> None:
+        super().__init__()
+        gen = torch.Generator().manual_seed(seed)
+        sizes = [obs_dim + action_dim, *hidden, 1]
+        self.n_critics = n_critics
+        self.layers = nn.ModuleList(
+            VectorizedLinear(n_critics, n_in, n_out, gen)
+            for n_in, n_out in zip(sizes[:-1], sizes[1:], strict=True)
+        )
+
+    def forward(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """Every critic on one batch: obs ``[B, O]``, actions ``[B, A]`` -> ``[n_critics, B]``."""
+        x = torch.cat([obs, actions], dim=-1)  # [B, O + A]
+        h = x.unsqueeze(0).expand(self.n_critics, *x.shape)  # [C, B, O + A]
+        for layer in self.layers[:-1]:
+            h = torch.relu_(layer(h))  # [C, B, hidden] (in place: baddbmm keeps no output)
+        return self.layers[-1](h).squeeze(-1)  # [C, B]
+
+    def q1(
+        self, obs: torch.Tensor, actions: torch.Tensor, grad_to_params: bool = False
+    ) -> torch.Tensor:
+        """The first critic only: ``[B, O]``, ``[B, A]`` -> ``[B]`` (the actor-update critic).
+
+        With ``grad_to_params=False`` the critic's weights are detached, so backpropagating an
+        actor loss computes gradients for the actions only (the critic's own gradients would be
+        discarded before its next step anyway).
+        """
+        h = torch.cat([obs, actions], dim=-1)  # [B, O + A]
+        last = len(self.layers) - 1
+        for i, layer in enumerate(self.layers):
+            w, b = layer.weight[0], layer.bias[0]  # [in, out], [1, out]
+            if not grad_to_params:
+                w, b = w.detach(), b.detach()
+            h = torch.addmm(b, h, w)
+            if i != last:
+                h = torch.relu_(h)
+        return h.squeeze(-1)  # [B]
+
+    def q1_many(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """Q1 of E action sets: obs ``[B, O]``, actions ``[E, B, A]`` -> ``[E, B]``."""
+        n, b, a = actions.shape
+        flat_obs = obs.unsqueeze(0).expand(n, *obs.shape).reshape(n * b, -1)  # [E*B, O]
+        return self.q1(flat_obs, actions.reshape(n * b, a)).reshape(n, b)  # [E, B]
+
+    def min_q_many(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """min_c Q_c(s, a) of E action sets: ``[B, O]``, ``[E, B, A]`` -> ``[E, B]``."""
+        n, b, a = actions.shape
+        flat_obs = obs.unsqueeze(0).expand(n, *obs.shape).reshape(n * b, -1)  # [E*B, O]
+        q = self(flat_obs, actions.reshape(n * b, a))  # [C, E*B]
+        return q.min(dim=0).values.reshape(n, b)  # [E, B]
+
+
+def td3_target(
+    critic_target: TwinCritic,
+    next_obs: torch.Tensor,
+    next_actions: torch.Tensor,
+    rewards: torch.Tensor,
+    dones: torch.Tensor,
+    gamma: float,
+) -> torch.Tensor:
+    """``y = r + gamma (1 - done) min_c Q'_c(s', a')``; all of shape ``[B]`` (actions ``[B, A]``).
+
+    Call under ``torch.no_grad()``.
+    """
+    next_q = critic_target(next_obs, next_actions).min(dim=0).values  # [B]
+    return rewards + (1.0 - dones) * gamma * next_q
+
+
+def smoothed_target_actions(
+    actions: torch.Tensor, noise_std: float, noise_clip: float, gen: torch.Generator | None
+) -> torch.Tensor:
+    """TD3 target policy smoothing: ``clip(a + clip(N(0, std), -c, c), -1, 1)`` in [-1, 1] units."""
+    if noise_std > 0:
+        noise = torch.randn(actions.shape, generator=gen, dtype=actions.dtype) * noise_std
+        actions = actions + noise.clamp(-noise_clip, noise_clip)
+    return actions.clamp(-1.0, 1.0)
+
+
+def critic_mse(current_q: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Sum over critics of the mean squared TD error: ``[C, B]``, ``[B]`` -> scalar.
+
+    Equals stable-baselines3's ``sum(F.mse_loss(q, y) for q in current_q_values)``.
+    """
+    return (current_q - target.unsqueeze(0)).pow(2).mean(dim=1).sum()

@@ -1,0 +1,259 @@
+"""The AEAP agent: selection, pruned actors, variants, diagnostics, save/load, HER, plugin."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from gymnasium import spaces
+from stable_baselines3 import HerReplayBuffer
+
+from algorithms.aeap import AEAP_PLUGIN, AEAPAgent, AEAPConfig
+from benchsuite import BuildContext, EnvInfo, NonFiniteLossError, checkpoint
+from benchsuite.checkpoint import HarnessState
+from envs.gymnasium_generic import describe
+
+
+@pytest.fixture(autouse=True, scope="module")
+def one_torch_thread():
+    """Small nets run fastest on one thread (and two contend badly on a busy 2-core box)."""
+    previous = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(previous)
+
+
+SMALL = AEAPConfig(net_arch=[32, 32], batch_size=32, learning_starts=50, buffer_size=5_000)
+
+
+def pendulum_agent(config: AEAPConfig = SMALL, seed: int = 0) -> AEAPAgent:
+    env = gym.make("Pendulum-v1")
+    env.reset(seed=seed)
+    ctx = BuildContext(env_info=describe("Pendulum-v1", env, "classic"), seed=seed)
+    return AEAPAgent(config, env, ctx)
+
+
+def member_state(agent: AEAPAgent, m: int) -> list[torch.Tensor]:
+    return [p.detach().clone() for p in agent.actors.member_parameters(m)]
+
+
+def test_updating_actor_k_leaves_every_other_actor_bit_identical():
+    agent = pendulum_agent(replace(SMALL, n_actors=4, policy_delay=1, kappa=10**9))
+    agent.learn(80)  # past learning_starts: the optimizers of several actors hold moments
+    for _ in range(10):
+        before = [member_state(agent, m) for m in range(4)]
+        updates = agent.tracker.updates.copy()
+        agent.train(1)
+        (k,) = np.flatnonzero(agent.tracker.updates != updates)
+        for m in range(4):
+            after = member_state(agent, m)
+            same = all(torch.equal(a, b) for a, b in zip(before[m], after, strict=True))
+            assert same == (m != k)
+
+
+def test_a_removed_actor_is_never_selected_again():
+    config = replace(SMALL, n_actors=3, kappa=10**9, policy_delay=1)
+    for draw in ("per_update", "per_sample"):
+        agent = pendulum_agent(replace(config, target_actor_draw=draw))
+        agent.learn(60)
+        agent.tracker.deactivate(1)
+        seen_targets: list[int] = []
+        original = agent.target_actions
+
+        def spy(next_obs, members, original=original, seen=seen_targets):
+            seen.extend(np.atleast_1d(members).tolist())
+            return original(next_obs, members)
+
+        agent.target_actions = spy  # type: ignore[method-assign]
+        interactions, updates = agent.tracker.interactions[1], agent.tracker.updates[1]
+        agent.learn(150)
+        assert agent.tracker.interactions[1] == interactions
+        assert agent.tracker.updates[1] == updates
+        assert 1 not in seen_targets and {0, 2} <= set(seen_targets)
+        assert agent.tracker.interactions[[0, 2]].sum() > 0
+
+
+def test_pruning_happens_only_on_schedule_and_is_reported():
+    agent = pendulum_agent(replace(SMALL, n_actors=5, kappa=40, c=100.0))  # zeta huge
+    agent.learn(40)
+    assert agent.tracker.n_active == 5  # t=40 <= learning_starts=50: freeze period
+    agent.learn(40)
+    assert agent.tracker.n_active == 4  # one removal at t=80
+    (event,) = agent.pop_events()
+    assert event["step"] == 80 and event["type"] == "prune"
+    assert event["rule"] in ("performance", "redundancy")
+    assert len(event["q_values"]) == 5 and event["zeta"] == pytest.approx(100.0)
+    assert event["actor"] not in event["active_after"]
+    diag = agent.diagnostics()
+    assert diag["active_actors"] == 4
+    assert diag["active_mask"][event["actor"]] is False
+    agent.learn(400)
+    assert agent.tracker.n_active == 1  # never the last one
+    assert len(agent.pop_events()) == 3
+
+
+def test_diagnostics_keys_and_probe_actions():
+    agent = pendulum_agent(replace(SMALL, n_actors=3, record_actor_actions=True, kappa=10**9))
+    agent.learn(100)
+    agent.tracker.deactivate(2)
+    diag = agent.diagnostics()
+    assert diag["active_actors"] == 2
+    assert len(diag["actor_interactions"]) == len(diag["actor_updates"]) == 3
+    assert sum(diag["actor_interactions"]) == 100 - 50  # no actor acts in the freeze period
+    assert diag["active_mask"] == [True, True, False]
+    assert math.isfinite(diag["losses/critic_loss"]) and math.isfinite(diag["losses/actor_loss"])
+    actions = diag["actor_actions"]
+    assert actions[2] is None
+    assert all(len(a) == 1 and -2.0 <= a[0] <= 2.0 for a in actions[:2])
+
+
+def test_update_all_and_greedy_variants():
+    agent = pendulum_agent(
+        replace(SMALL, n_actors=3, update="all", interaction="greedy", kappa=10**9)
+    )
+    agent.learn(100)
+    updates = agent.tracker.updates
+    assert updates[0] == updates[1] == updates[2] == 25  # 50 critic steps, policy_delay 2
+    assert agent.tracker.interactions.sum() == 50
+
+
+def test_deterministic_act_is_repeatable_and_in_bounds():
+    agent = pendulum_agent(replace(SMALL, n_actors=3))
+    agent.learn(60)
+    obs = np.array([1.0, 0.0, 0.5], dtype=np.float32)
+    a1, a2 = agent.act(obs), agent.act(obs)
+    assert np.array_equal(a1, a2) and a1.shape == (1,) and -2.0 <= a1[0] <= 2.0
+
+
+def test_non_finite_loss_raises():
+    agent = pendulum_agent()
+    agent.learn(60)
+    batch = agent.sample_batch()
+    bad = batch._replace(rewards=torch.full_like(batch.rewards, float("nan")))
+    with pytest.raises(NonFiniteLossError):
+        agent.update(bad)
+
+
+def test_save_load_round_trip_continues_bit_for_bit(tmp_path):
+    config = replace(SMALL, n_actors=3, kappa=60)
+    a = pendulum_agent(config)
+    a.learn(120)  # one prune at t=60... and t=120
+    checkpoint.save(tmp_path / "ckpt", a, HarnessState(step=120))
+    a.learn(90)
+    b = pendulum_agent(config, seed=0)
+    checkpoint.load(tmp_path / "ckpt", b)
+    assert b.num_timesteps == 120
+    b.learn(90)
+    assert a.tracker.active == b.tracker.active
+    assert np.array_equal(a.tracker.interactions, b.tracker.interactions)
+    for pa, pb in zip(a.actors.parameters(), b.actors.parameters(), strict=True):
+        assert torch.equal(pa, pb)
+    for pa, pb in zip(a.critic_target.parameters(), b.critic_target.parameters(), strict=True):
+        assert torch.equal(pa, pb)
+    for oa, ob in zip(a.actor_optimizers, b.actor_optimizers, strict=True):
+        sa, sb = oa.state_dict()["state"], ob.state_dict()["state"]
+        assert sa.keys() == sb.keys()
+        for key in sa:
+            assert torch.equal(sa[key]["exp_avg"], sb[key]["exp_avg"])
+    assert np.array_equal(a._last_obs, b._last_obs)
+
+
+def test_load_restores_the_env_object_in_place(tmp_path):
+    a = pendulum_agent()
+    a.learn(30)
+    a.save(tmp_path)
+    b = pendulum_agent(seed=1)
+    env_before = b.env
+    b.load(tmp_path)
+    assert b.env is env_before
+    assert np.array_equal(b.env.unwrapped.state, a.env.unwrapped.state)
+
+
+# -- goal-conditioned tasks (HER) ---------------------------------------------------------
+class PointGoalEnv(gym.Env):
+    """A 2-D point that moves toward a goal; reward -1 until within 0.1 (sparse, Fetch-like)."""
+
+    def __init__(self) -> None:
+        box = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.observation_space = spaces.Dict(
+            {"observation": box, "achieved_goal": box, "desired_goal": box}
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        return {
+            "observation": self.pos.copy(),
+            "achieved_goal": self.pos.copy(),
+            "desired_goal": self.goal.copy(),
+        }
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.pos = self.np_random.uniform(-1, 1, 2).astype(np.float32)
+        self.goal = self.np_random.uniform(-1, 1, 2).astype(np.float32)
+        return self._obs(), {}
+
+    def compute_reward(self, achieved, desired, info):
+        return -(np.linalg.norm(achieved - desired, axis=-1) > 0.1).astype(np.float32)
+
+    def step(self, action):
+        self.pos = np.clip(self.pos + 0.1 * np.asarray(action, np.float32), -1, 1)
+        reward = float(self.compute_reward(self.pos, self.goal, {}))
+        return self._obs(), reward, False, False, {"is_success": reward == 0.0}
+
+
+def goal_agent(config: AEAPConfig) -> AEAPAgent:
+    env = gym.wrappers.TimeLimit(PointGoalEnv(), max_episode_steps=10)
+    env.reset(seed=0)
+    info = EnvInfo("PointGoal-v0", "other", "PointGoal", "v0", "box", 2, (-1.0, -1.0),
+                   (1.0, 1.0), 10, goal_conditioned=True)
+    return AEAPAgent(config, env, BuildContext(env_info=info, seed=0))
+
+
+def test_goal_observations_train_through_her(tmp_path):
+    config = replace(SMALL, n_actors=2, kappa=10**9)
+    agent = goal_agent(config)
+    assert isinstance(agent.replay_buffer, HerReplayBuffer)
+    assert agent.actors.obs_dim == 4  # observation + desired_goal
+    agent.learn(100)
+    assert agent.n_updates == 50
+    action = agent.act(agent.env.reset()[0])
+    assert action.shape == (2,)
+    agent.save(tmp_path)
+    other = goal_agent(config)
+    other.load(tmp_path)
+    other.learn(20)  # HER can sample again: its env was handed back after loading
+    assert other.num_timesteps == 120
+
+
+# -- the plugin ---------------------------------------------------------------------------
+def test_presets_and_env_overrides():
+    conservative = AEAP_PLUGIN.resolve_config("Hopper-v5", preset="conservative")
+    assert (conservative.n_actors, conservative.c) == (3, 1.0)
+    aggressive = AEAP_PLUGIN.resolve_config("Hopper-v5", preset="aggressive")
+    default = AEAP_PLUGIN.resolve_config("Hopper-v5")
+    assert (aggressive.n_actors, aggressive.c) == (default.n_actors, default.c) == (7, 1.5)
+    assert (default.xi, default.kappa, default.net_arch) == (0.85, 10_000, [400, 300])
+    assert AEAP_PLUGIN.resolve_config("Swimmer-v5").gamma == 0.9999
+    fetch = AEAP_PLUGIN.resolve_config("FetchPush-v4")
+    assert (fetch.net_arch, fetch.batch_size, fetch.gamma, fetch.tau) == (
+        [512, 512, 512], 2048, 0.95, 0.05
+    )
+
+
+def test_config_keys_read_the_same_from_set():
+    keys = {
+        "n_actors": 2, "c": 0.5, "xi": 0.9, "kappa": 5, "target_actors": True,
+        "interaction": "greedy", "update": "all", "pruning.performance": False,
+        "pruning.redundancy": False, "learning_rate": 3e-4, "batch_size": 64,
+        "buffer_size": 100, "learning_starts": 7, "net_arch": [8], "gamma": 0.9, "tau": 0.01,
+        "policy_delay": 3, "target_policy_noise": 0.1, "target_noise_clip": 0.2,
+        "action_noise_std": 0.3,
+    }
+    config = AEAP_PLUGIN.resolve_config("Pendulum-v1", overrides=[("--set", keys)])
+    assert config.pruning.performance is False and config.n_actors == 2
+    assert config.action_noise_std == 0.3 and config.net_arch == [8]

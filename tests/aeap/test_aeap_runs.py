@@ -1,0 +1,72 @@
+"""AEAP through the harness and the CLI: smoke run, files written, determinism."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from benchsuite import harness
+from benchsuite.experiment import build_experiment, expand
+from benchsuite.results import read_jsonl
+
+ENSEMBLE_KEYS = {
+    "active_actors", "actor_interactions", "actor_updates", "active_mask",
+    "losses/critic_loss", "losses/actor_loss",
+}
+PRUNE_KEYS = {
+    "step", "type", "actor", "rule", "q_values", "max_distance", "min_distance", "zeta",
+    "active_after",
+}
+
+
+def _spec(out: Path, steps: int = 300):
+    exp = build_experiment({}, dict(
+        algo=["aeap"], env=["Pendulum-v1"], steps=steps, eval_every=150, eval_episodes=2,
+        out=str(out),
+        set={"learning_starts": 100, "net_arch": [32, 32], "batch_size": 32, "kappa": 100,
+             "buffer_size": 10_000},
+    ))
+    (spec,) = expand(exp)
+    return spec
+
+
+@pytest.mark.slow  # the CLI's child process runs a single run on 2 torch threads
+def test_cli_smoke_run_writes_ensemble_metrics_and_prune_events(bench, tmp_path):
+    result = bench(
+        "run", "--algo", "aeap", "--env", "Pendulum-v1", "--seeds", "1", "--steps", "600",
+        "--eval-every", "300", "--eval-episodes", "2", "--set", "learning_starts=100",
+        "--set", "kappa=200", "--set", "net_arch=[32,32]", "--set", "buffer_size=10000",
+        "--out", str(tmp_path),
+    )
+    assert result.code == 0, result.out + result.err
+    run = tmp_path / "default" / "Pendulum-v1" / "aeap" / "seed-0"
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["status"] == "done", summary["failure"]
+    metrics = list(read_jsonl(run / "metrics.jsonl"))
+    assert [m["step"] for m in metrics] == [300, 600]
+    for line in metrics:
+        assert ENSEMBLE_KEYS <= set(line)
+        assert len(line["actor_interactions"]) == len(line["active_mask"]) == 7
+        assert line["active_actors"] == sum(line["active_mask"])
+    events = [json.loads(x) for x in (run / "events.jsonl").read_text().splitlines() if x]
+    assert events, "kappa=200 over 500 learning steps must prune at least once"
+    for event in events:
+        assert PRUNE_KEYS <= set(event) and event["type"] == "prune"
+        assert event["step"] in (200, 400, 600)
+    assert metrics[-1]["active_actors"] == 7 - len(events)
+
+
+def test_same_seed_same_metrics(tmp_path):
+    lines = []
+    for name in ("a", "b"):
+        spec = _spec(tmp_path / name)
+        assert harness.execute(spec, threads=1)["status"] == "done"
+        metrics = list(read_jsonl(spec.run_dir / "metrics.jsonl"))
+        for m in metrics:  # timings differ between runs; everything else must not
+            for key in [k for k in m if k.startswith("time_") or k == "sps"]:
+                del m[key]
+        lines.append(metrics)
+    assert [m["eval_return_mean"] for m in lines[0]] == [m["eval_return_mean"] for m in lines[1]]
+    assert lines[0] == lines[1]

@@ -1,0 +1,135 @@
+"""The batched actor ensemble, per-member optimizers, twin critics, selection, tracker."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from benchsuite.ensemble import (
+    ActorEnsemble,
+    EnsembleTracker,
+    TwinCritic,
+    member_optimizers,
+    selection,
+)
+
+OBS, ACT, HIDDEN = 5, 3, [16, 16]
+
+
+def test_batched_forward_matches_each_member():
+    ens = ActorEnsemble(4, OBS, ACT, HIDDEN, seed=0)
+    obs = torch.randn(7, OBS)
+    batched = ens(obs, [0, 2, 3])  # [3, 7, 3]
+    assert batched.shape == (3, 7, ACT)
+    for row, m in enumerate([0, 2, 3]):
+        torch.testing.assert_close(batched[row], ens.forward_member(obs, m))
+    assert batched.abs().max() <= 1.0
+
+
+def test_members_are_independent_streams():
+    a = ActorEnsemble(3, OBS, ACT, HIDDEN, seed=1)
+    b = ActorEnsemble(7, OBS, ACT, HIDDEN, seed=1)
+    for m in range(3):  # member m's init does not depend on the ensemble size
+        for pa, pb in zip(a.member_parameters(m), b.member_parameters(m), strict=True):
+            assert torch.equal(pa, pb)
+    assert not torch.equal(a.weights[0][0], a.weights[1][0])
+
+
+def test_orthogonal_init():
+    ens = ActorEnsemble(2, 16, ACT, [16, 16], seed=2)
+    w = ens.weights[0][1]  # [16, 16], gain sqrt(2)
+    torch.testing.assert_close(w.T @ w, 2.0 * torch.eye(16), atol=1e-5, rtol=0)
+    assert torch.count_nonzero(ens.biases[0][0]) == 0
+
+
+def test_unlisted_members_are_not_computed():
+    ens = ActorEnsemble(3, OBS, ACT, HIDDEN, seed=0)
+    with torch.no_grad():
+        for p in ens.member_parameters(1):
+            p.fill_(float("nan"))  # a pruned member's weights may be anything
+    out = ens(torch.randn(4, OBS), [0, 2])
+    assert torch.isfinite(out).all()
+
+
+def test_member_optimizer_leaves_other_members_bit_identical():
+    ens = ActorEnsemble(3, OBS, ACT, HIDDEN, seed=0)
+    opts = member_optimizers(ens, lr=1e-2)
+    obs = torch.randn(32, OBS)
+    for step in range(4):
+        k = step % 2  # members 0 and 1 learn, member 2 never
+        before = [[p.detach().clone() for p in ens.member_parameters(m)] for m in range(3)]
+        opts[k].zero_grad(set_to_none=True)
+        ens.forward_member(obs, k).pow(2).sum().backward()
+        opts[k].step()
+        for m in range(3):
+            after = ens.member_parameters(m)
+            same = all(torch.equal(a, b) for a, b in zip(before[m], after, strict=True))
+            assert same == (m != k), (step, m)
+
+
+def test_shared_adam_over_stacked_weights_would_move_idle_members():
+    """The trap the per-member optimizers avoid (DESIGN.md, "Ensembles")."""
+    w = torch.nn.Parameter(torch.ones(2, 3))
+    opt = torch.optim.Adam([w], lr=0.1)
+    (w[0].sum() + w[1].sum()).backward()
+    opt.step()
+    opt.zero_grad()
+    idle_before = w[1].detach().clone()
+    w[0].sum().backward()  # member 1 has zero gradient now
+    opt.step()
+    assert not torch.equal(w[1], idle_before)
+
+
+def test_twin_critic_paths_agree():
+    critic = TwinCritic(OBS, ACT, HIDDEN, seed=0)
+    obs, act = torch.randn(6, OBS), torch.rand(4, 6, ACT) * 2 - 1
+    q = critic(obs, act[0])  # [2, 6]
+    assert q.shape == (2, 6)
+    torch.testing.assert_close(critic.q1(obs, act[0]), q[0])
+    many = critic.min_q_many(obs, act)  # [4, 6]
+    for e in range(4):
+        torch.testing.assert_close(many[e], critic(obs, act[e]).min(dim=0).values)
+    torch.testing.assert_close(critic.q1_many(obs, act)[2], critic.q1(obs, act[2]))
+
+
+def test_critic_q1_without_param_grads():
+    critic = TwinCritic(OBS, ACT, HIDDEN, seed=0)
+    act = torch.zeros(4, ACT, requires_grad=True)
+    critic.q1(torch.randn(4, OBS), act).sum().backward()
+    assert act.grad is not None
+    assert all(p.grad is None for p in critic.parameters())
+
+
+def test_uniform_selection_only_from_active():
+    rng = np.random.default_rng(0)
+    draws = [selection.uniform([1, 4, 6], rng) for _ in range(3000)]
+    counts = {m: draws.count(m) for m in (1, 4, 6)}
+    assert set(draws) == {1, 4, 6}
+    assert all(900 < c < 1100 for c in counts.values())
+    per_sample = selection.uniform_per_sample([2, 5], 1000, rng)
+    assert set(per_sample.tolist()) == {2, 5}
+    with pytest.raises(ValueError):
+        selection.uniform([], rng)
+
+
+def test_greedy_selection_and_ties():
+    assert selection.greedy([0, 3, 5], [1.0, 7.0, 2.0]) == 3
+    assert selection.greedy([2, 3], [4.0, 4.0]) == 2
+    with pytest.raises(ValueError):
+        selection.greedy([0, 1], [1.0])
+
+
+def test_tracker_counts_and_metrics():
+    tracker = EnsembleTracker(3)
+    tracker.record_interaction(0)
+    tracker.record_update(2)
+    tracker.deactivate(1)
+    with pytest.raises(ValueError, match="pruned"):
+        tracker.record_interaction(1)
+    assert tracker.metrics() == {
+        "active_actors": 2,
+        "actor_interactions": [1, 0, 0],
+        "actor_updates": [0, 0, 1],
+        "active_mask": [True, False, True],
+    }
