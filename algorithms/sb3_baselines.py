@@ -99,6 +99,11 @@ class SB3Agent:
     def num_timesteps(self) -> int:
         return int(self.model.num_timesteps)
 
+    @property
+    def train_env(self) -> gym.Env:
+        # The Monitor-wrapped env inside SB3's one-env DummyVecEnv (a new object after load).
+        return self.model.get_env().envs[0]  # type: ignore[union-attr]
+
     def learn(self, n_steps: int) -> None:
         self.model.learn(n_steps, reset_num_timesteps=False, log_interval=None)
         self.model.logger.dump(self.model.num_timesteps)

@@ -194,7 +194,7 @@ class Run:
             "active_actors": 1,
         }
         record.update(self.agent.diagnostics())
-        record.update(find_env_diagnostics(self.train_env))
+        record.update(find_env_diagnostics(self.agent.train_env))
         self.metrics.append(record)
         self.state.metrics_lines += 1
         for event in self.agent.pop_events():

@@ -74,6 +74,12 @@ class Agent(Protocol):
     num_timesteps: int
     """Environment steps taken so far (continues across ``learn`` calls and ``load``)."""
 
+    @property
+    def train_env(self) -> gym.Env:
+        """The training env as the agent steps it now (may be a new object after ``load``).
+
+        The harness reads wrapper diagnostics (diversity measures) from it."""
+
     def learn(self, n_steps: int) -> None:
         """Train for ``n_steps`` more environment steps, continuing where it stopped."""
 

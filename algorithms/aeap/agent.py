@@ -384,6 +384,10 @@ class AEAPAgent:
     def pop_events(self) -> list[dict[str, Any]]:
         return self.tracker.pop_events()
 
+    @property
+    def train_env(self) -> gym.Env:
+        return self.env
+
     def save(self, directory: Path) -> None:
         """Pickle the whole training state: networks, targets, optimizers, active set, counts,
         replay buffer, generators, the training env and the current observation."""
@@ -391,13 +395,8 @@ class AEAPAgent:
         torch.save(state, Path(directory) / STATE_FILE)
 
     def load(self, directory: Path) -> None:
-        """Restore :meth:`save`'s state in place (the env object too, which others may hold)."""
+        """Restore :meth:`save`'s state in place; the training env becomes the saved one."""
         state = torch.load(Path(directory) / STATE_FILE, weights_only=False)
-        saved_env = state.pop("env")
-        if type(saved_env) is type(self.env):
-            self.env.__dict__.update(saved_env.__dict__)
-        else:
-            self.env = saved_env
         self.__dict__.update(state)
         if self.goal_conditioned:
             # HerReplayBuffer drops its env when pickled; hand it the (restored) env again.

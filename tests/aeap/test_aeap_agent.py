@@ -162,14 +162,13 @@ def test_save_load_round_trip_continues_bit_for_bit(tmp_path):
     assert np.array_equal(a._last_obs, b._last_obs)
 
 
-def test_load_restores_the_env_object_in_place(tmp_path):
+def test_load_restores_the_env_state_and_exposes_it_as_train_env(tmp_path):
     a = pendulum_agent()
     a.learn(30)
     a.save(tmp_path)
     b = pendulum_agent(seed=1)
-    env_before = b.env
     b.load(tmp_path)
-    assert b.env is env_before
+    assert b.train_env is b.env
     assert np.array_equal(b.env.unwrapped.state, a.env.unwrapped.state)
 
 
@@ -209,8 +208,18 @@ class PointGoalEnv(gym.Env):
 def goal_agent(config: AEAPConfig) -> AEAPAgent:
     env = gym.wrappers.TimeLimit(PointGoalEnv(), max_episode_steps=10)
     env.reset(seed=0)
-    info = EnvInfo("PointGoal-v0", "other", "PointGoal", "v0", "box", 2, (-1.0, -1.0),
-                   (1.0, 1.0), 10, goal_conditioned=True)
+    info = EnvInfo(
+        "PointGoal-v0",
+        "other",
+        "PointGoal",
+        "v0",
+        "box",
+        2,
+        (-1.0, -1.0),
+        (1.0, 1.0),
+        10,
+        goal_conditioned=True,
+    )
     return AEAPAgent(config, env, BuildContext(env_info=info, seed=0))
 
 
@@ -241,17 +250,34 @@ def test_presets_and_env_overrides():
     assert AEAP_PLUGIN.resolve_config("Swimmer-v5").gamma == 0.9999
     fetch = AEAP_PLUGIN.resolve_config("FetchPush-v4")
     assert (fetch.net_arch, fetch.batch_size, fetch.gamma, fetch.tau) == (
-        [512, 512, 512], 2048, 0.95, 0.05
+        [512, 512, 512],
+        2048,
+        0.95,
+        0.05,
     )
 
 
 def test_config_keys_read_the_same_from_set():
     keys = {
-        "n_actors": 2, "c": 0.5, "xi": 0.9, "kappa": 5, "target_actors": True,
-        "interaction": "greedy", "update": "all", "pruning.performance": False,
-        "pruning.redundancy": False, "learning_rate": 3e-4, "batch_size": 64,
-        "buffer_size": 100, "learning_starts": 7, "net_arch": [8], "gamma": 0.9, "tau": 0.01,
-        "policy_delay": 3, "target_policy_noise": 0.1, "target_noise_clip": 0.2,
+        "n_actors": 2,
+        "c": 0.5,
+        "xi": 0.9,
+        "kappa": 5,
+        "target_actors": True,
+        "interaction": "greedy",
+        "update": "all",
+        "pruning.performance": False,
+        "pruning.redundancy": False,
+        "learning_rate": 3e-4,
+        "batch_size": 64,
+        "buffer_size": 100,
+        "learning_starts": 7,
+        "net_arch": [8],
+        "gamma": 0.9,
+        "tau": 0.01,
+        "policy_delay": 3,
+        "target_policy_noise": 0.1,
+        "target_noise_clip": 0.2,
         "action_noise_std": 0.3,
     }
     config = AEAP_PLUGIN.resolve_config("Pendulum-v1", overrides=[("--set", keys)])

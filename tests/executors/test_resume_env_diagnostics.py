@@ -1,0 +1,64 @@
+"""After a resume, env-wrapper diagnostics (diversity measures) keep counting exactly."""
+
+from __future__ import annotations
+
+import pytest
+
+from benchsuite import harness
+from benchsuite.experiment import build_experiment, expand
+from benchsuite.results import read_jsonl
+from benchsuite.stopping import request_stop
+
+pytestmark = pytest.mark.slow
+
+
+def _spec(out, algo):
+    exp = build_experiment(
+        {},
+        dict(
+            algo=[algo],
+            env=["Hopper-v5"],
+            steps=3000,
+            eval_every=1000,
+            eval_episodes=1,
+            checkpoint_every=1000,
+            out=str(out),
+            set={"learning_starts": 200, "net_arch": [16], "batch_size": 16},
+            env_options={"diversity_exploration": True, "diversity_pca": True},
+        ),
+    )
+    (spec,) = expand(exp)
+    return spec
+
+
+def _diversity(spec) -> list:
+    return [
+        (
+            m["diversity/distinct_states"],
+            m["diversity/new_states"],
+            m["diversity/pca_explained_variance"],
+        )
+        for m in read_jsonl(spec.run_dir / "metrics.jsonl")
+    ]
+
+
+@pytest.mark.parametrize("algo", ["td3", "aeap"])
+def test_diversity_counts_continue_after_resume(tmp_path, algo):
+    reference = _spec(tmp_path / "a", algo)
+    assert harness.execute(reference)["status"] == "done"
+
+    resumed = _spec(tmp_path / "b", algo)
+    original = harness.Run.evaluate_and_log
+
+    def stop_after_first_eval(self, *args, **kwargs):  # an interruption after step 1000
+        record = original(self, *args, **kwargs)
+        request_stop(self.dir)
+        return record
+
+    harness.Run.evaluate_and_log = stop_after_first_eval
+    try:
+        assert harness.execute(resumed)["status"] == "interrupted"
+    finally:
+        harness.Run.evaluate_and_log = original
+    assert harness.execute(resumed)["status"] == "done"
+    assert _diversity(resumed) == _diversity(reference)
