@@ -19,20 +19,32 @@ import time
 from benchsuite.executors.local import LocalExecutor, threads_per_run
 from benchsuite.experiment import build_experiment, expand
 
+NET = [256, 256]
+"""Hidden sizes of actor and critics (``--net``)."""
+
 
 def grid(out: str, runs: int, steps: int) -> list:
-    exp = build_experiment({}, dict(
-        algo=["td3"], env=["Pendulum-v1"], seeds=runs, steps=steps, eval_every=steps,
-        eval_episodes=2, out=out, set={"learning_starts": 500, "net_arch": [256, 256]},
-    ))
+    exp = build_experiment(
+        {},
+        dict(
+            algo=["td3"],
+            env=["Pendulum-v1"],
+            seeds=runs,
+            steps=steps,
+            eval_every=steps,
+            eval_episodes=2,
+            out=out,
+            set={"learning_starts": 500, "net_arch": NET},
+        ),
+    )
     return expand(exp)
 
 
-def throughput(workers: int, runs: int, steps: int) -> float:
+def throughput(workers: int, threads: int, runs: int, steps: int) -> float:
     with tempfile.TemporaryDirectory() as out:
         specs = grid(out, runs, steps)
         start = time.perf_counter()
-        outcome = LocalExecutor(workers).run(specs)
+        outcome = LocalExecutor(workers, threads=threads).run(specs)
         elapsed = time.perf_counter() - start
     assert len(outcome.by_status("done")) == runs, outcome.summaries
     return runs * steps / elapsed
@@ -43,18 +55,32 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=4)
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--net", default="256,256", help="hidden sizes of actor and critics")
     args = parser.parse_args()
-    print(f"cores={os.cpu_count()} grid: {args.runs} td3 runs x {args.steps} steps, Pendulum-v1")
-    results: dict[int, list[float]] = {1: [], 2: []}
+    NET[:] = [int(x) for x in args.net.split(",")]
+    print(
+        f"cores={os.cpu_count()} grid: {args.runs} td3 runs x {args.steps} steps, "
+        f"Pendulum-v1, net {NET}"
+    )
+    # (workers, torch threads per run): the default rule gives 1 worker 2 threads on 2 cores.
+    configs = [(1, threads_per_run(1)), (1, 1), (2, threads_per_run(2))]
+    results: dict[tuple[int, int], list[float]] = {c: [] for c in configs}
     for r in range(args.repeats):
-        for workers in (1, 2):
-            sps = throughput(workers, args.runs, args.steps)
-            results[workers].append(sps)
-            print(f"repeat {r}: workers={workers} threads/run={threads_per_run(workers)} "
-                  f"total steps/s={sps:.1f}", flush=True)
-    med = {w: statistics.median(v) for w, v in results.items()}
-    print(f"median steps/s: 1 worker {med[1]:.1f}, 2 workers {med[2]:.1f}, "
-          f"ratio {med[2] / med[1]:.2f}x")
+        for workers, threads in configs:
+            sps = throughput(workers, threads, args.runs, args.steps)
+            results[(workers, threads)].append(sps)
+            print(
+                f"repeat {r}: workers={workers} threads/run={threads} total steps/s={sps:.1f}",
+                flush=True,
+            )
+    med = {c: statistics.median(v) for c, v in results.items()}
+    for (workers, threads), value in med.items():
+        print(f"median: workers={workers} threads/run={threads}: {value:.1f} steps/s")
+    base = med[configs[0]]
+    print(
+        f"ratio 2 workers / 1 worker (default threads): {med[configs[2]] / base:.2f}x; "
+        f"2 workers / 1 worker at 1 thread: {med[configs[2]] / med[configs[1]]:.2f}x"
+    )
 
 
 if __name__ == "__main__":

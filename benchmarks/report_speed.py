@@ -27,8 +27,10 @@ from benchsuite.report.synthetic import RunSpec, write_runs
 
 ALGOS = {"td3": 1, "sac": 1, "simba": 1, "gamid": 5, "aeap": 5}  # name -> actors
 TASKS = [
-    *((f"{t}-v5", "mujoco") for t in ("HalfCheetah", "Hopper", "Walker2d", "Ant", "Humanoid",
-                                     "Swimmer")),
+    *(
+        (f"{t}-v5", "mujoco")
+        for t in ("HalfCheetah", "Hopper", "Walker2d", "Ant", "Humanoid", "Swimmer")
+    ),
     *((f"Fetch{t}-v4", "fetch") for t in ("Push", "Slide", "PickAndPlace")),
     ("Bandit1D-v0", "bandit"),
 ]
@@ -44,12 +46,20 @@ def specs() -> list[RunSpec]:
         for env, family in TASKS:
             for seed in range(SEEDS):
                 n = len(out)
-                out.append(RunSpec(
-                    algo, env, seed, family=family, goal=family == "fetch", n_evals=EVALS,
-                    level=1000.0 * (1 + a), n_actors=actors,
-                    bandit_actions=family == "bandit" and actors > 1,
-                    summary="failed" if n % 50 == 7 else None if n % 50 == 13 else "done",
-                ))
+                out.append(
+                    RunSpec(
+                        algo,
+                        env,
+                        seed,
+                        family=family,
+                        goal=family == "fetch",
+                        n_evals=EVALS,
+                        level=1000.0 * (1 + a),
+                        n_actors=actors,
+                        bandit_actions=family == "bandit" and actors > 1,
+                        summary="failed" if n % 50 == 7 else None if n % 50 == 13 else "done",
+                    )
+                )
     return out
 
 
@@ -63,8 +73,13 @@ def time_report(root: Path, fmt: str, figures: bool) -> tuple[float, float]:
     for i in range(REPEATS):
         console = Console(file=io.StringIO(), width=120)
         wall, cpu = time.perf_counter(), time.process_time()
-        status = report_command(root, fmt=fmt, out=root.parent / f"out-{fmt}-{figures}-{i}",
-                                figures=figures, console=console)
+        status = report_command(
+            root,
+            fmt=fmt,
+            out=root.parent / f"out-{fmt}-{figures}-{i}",
+            figures=figures,
+            console=console,
+        )
         walls.append(time.perf_counter() - wall)
         cpus.append(time.process_time() - cpu)
         assert status == 0, console.file.getvalue()  # type: ignore[attr-defined]

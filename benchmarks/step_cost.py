@@ -108,8 +108,10 @@ def main() -> None:
             wall[name].append(args.steps / (time.perf_counter() - start))
             cpu[name].append(args.steps / (time.process_time() - start_cpu))
 
-    print(f"# {args.env}, net {HIDDEN}, batch {BATCH}, torch threads {args.threads}, "
-          f"{args.repeats} windows of {args.steps} steps")
+    print(
+        f"# {args.env}, net {HIDDEN}, batch {BATCH}, torch threads {args.threads}, "
+        f"{args.repeats} windows of {args.steps} steps"
+    )
     print(f"# CPU: {cpu_model()} ({os.cpu_count()} cores), torch {torch.__version__}")
     print(f"# load average at end: {os.getloadavg()[0]:.2f}")
     print_table("wall-clock steps/s", wall)
@@ -123,8 +125,10 @@ def print_table(title: str, rates: dict[str, list[float]]) -> None:
         print(f"| {name} | {median[name]:.0f} | {', '.join(f'{x:.0f}' for x in r)} |")
     n1_vs_td3 = median["AEAP N=1"] / median["SB3 TD3"]
     n7_vs_n1 = median["AEAP N=7"] / median["AEAP N=1"]
-    print(f"AEAP N=1 / SB3 TD3 = {n1_vs_td3:.2f} (target >= 1.3); "
-          f"AEAP N=7 / AEAP N=1 = {n7_vs_n1:.2f} (target >= 0.9)")
+    print(
+        f"AEAP N=1 / SB3 TD3 = {n1_vs_td3:.2f} (target >= 1.3); "
+        f"AEAP N=7 / AEAP N=1 = {n7_vs_n1:.2f} (target >= 0.9)"
+    )
 
 
 if __name__ == "__main__":

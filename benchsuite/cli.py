@@ -59,6 +59,9 @@ def run(
     ] = None,
     preset: Annotated[str | None, typer.Option(help="Algorithm preset")] = None,
     workers: Annotated[int | None, typer.Option(help="Parallel runs (default: core count)")] = None,
+    threads_per_run: Annotated[
+        int | None, typer.Option(help="Torch threads per run (default: cores // workers)")
+    ] = None,
     retry_failed: Annotated[bool, typer.Option(help="Re-run runs that failed before")] = False,
     max_retries: Annotated[int, typer.Option(help="Retries of a run failing in this call")] = 0,
     run_timeout: Annotated[
@@ -77,6 +80,8 @@ def run(
         raise UserError("--executor ray needs --ray-address HOST:PORT of a running Ray head")
     if max_retries < 0 or ray_cpus_per_run <= 0 or (run_timeout is not None and run_timeout <= 0):
         raise UserError("--max-retries must be >= 0; --ray-cpus-per-run and --run-timeout > 0")
+    if threads_per_run is not None and threads_per_run <= 0:
+        raise UserError(f"--threads-per-run must be positive, got {threads_per_run}")
     file_fields = load_experiment_file(experiment_file) if experiment_file else {}
     assignments = dict(parse_assignment(item) for item in set_ or [])
     cli_fields: dict[str, Any] = dict(
@@ -106,7 +111,7 @@ def run(
         from benchsuite.executors.local import LocalExecutor
 
         concurrent = min(exp.workers or os.cpu_count() or 1, len(specs))
-        runner = LocalExecutor(concurrent, max_retries, run_timeout)
+        runner = LocalExecutor(concurrent, max_retries, run_timeout, threads_per_run)
     raise typer.Exit(_run_grid(specs, runner, concurrent, retry_failed))
 
 

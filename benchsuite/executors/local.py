@@ -51,6 +51,8 @@ class LocalExecutor:
     workers: int
     max_retries: int = 0
     run_timeout_s: float | None = None
+    threads: int | None = None
+    """Torch threads per run; None = cores // workers (see :func:`threads_per_run`)."""
     poll_s: float = 0.5
     stopping: int = 0
     _running: dict[str, _Running] = field(default_factory=dict)
@@ -73,7 +75,7 @@ class LocalExecutor:
 
     def _loop(self, specs: list[RunSpec], on_tick: Callable[[], None]) -> GridOutcome:
         ctx = mp.get_context("spawn")
-        threads = threads_per_run(self.workers)
+        threads = self.threads or threads_per_run(self.workers)
         queue = [(spec, 0) for spec in specs]
         outcome = GridOutcome()
         while queue or self._running:
