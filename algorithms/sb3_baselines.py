@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -20,58 +20,26 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.logger import KVWriter, Logger
 from stable_baselines3.common.noise import NormalActionNoise
 
+from algorithms.off_policy_config import OffPolicyConfig, TD3BaseConfig
 from benchsuite import AlgorithmPlugin, BuildContext, Capabilities, NonFiniteLossError, param
 
 HYPERPARAMS = Path(__file__).parent / "hyperparams"
 
 
 @dataclass(frozen=True)
-class HerConfig:
-    """Hindsight Experience Replay, used automatically on goal-conditioned tasks."""
-
-    n_sampled_goal: int = param(4, "Virtual goals sampled per real transition")
-    goal_selection_strategy: Literal["future", "final", "episode"] = param(
-        "future", "Where relabelled goals come from"
-    )
-
-
-@dataclass(frozen=True)
-class TD3Config:
+class TD3Config(TD3BaseConfig):
     """stable-baselines3 TD3 with the Zoo's MuJoCo hyperparameters (td3.yml)."""
 
-    learning_rate: float = param(1e-3, "Adam learning rate of actor and critics")
-    buffer_size: int = param(1_000_000, "Replay buffer capacity (transitions)")
-    learning_starts: int = param(10_000, "Uniform-random steps before learning starts")
-    batch_size: int = param(256, "Minibatch size")
-    tau: float = param(0.005, "Polyak coefficient of the target networks")
-    gamma: float = param(0.99, "Discount factor")
-    train_freq: int = param(1, "Environment steps between updates")
-    gradient_steps: int = param(1, "Gradient steps per update")
-    action_noise_std: float = param(0.1, "Gaussian exploration noise std (in [-1, 1] units)")
-    policy_delay: int = param(2, "Critic updates per actor update")
-    target_policy_noise: float = param(0.2, "Target policy smoothing noise std")
-    target_noise_clip: float = param(0.5, "Clip of the target policy noise")
-    net_arch: list[int] = param([400, 300], "Hidden layer sizes of actor and critics")
-    her: HerConfig = param(HerConfig(), "HER settings (goal-conditioned tasks only)")
-
 
 @dataclass(frozen=True)
-class SACConfig:
-    """stable-baselines3 SAC with the Zoo's MuJoCo hyperparameters (sac.yml)."""
+class SACConfig(OffPolicyConfig):
+    """stable-baselines3 SAC with the Zoo's MuJoCo hyperparameters (sac.yml: SB3 defaults)."""
 
     learning_rate: float = param(3e-4, "Adam learning rate of actor, critics and temperature")
-    buffer_size: int = param(1_000_000, "Replay buffer capacity (transitions)")
-    learning_starts: int = param(10_000, "Uniform-random steps before learning starts")
-    batch_size: int = param(256, "Minibatch size")
-    tau: float = param(0.005, "Polyak coefficient of the target networks")
-    gamma: float = param(0.99, "Discount factor")
-    train_freq: int = param(1, "Environment steps between updates")
-    gradient_steps: int = param(1, "Gradient steps per update")
+    net_arch: list[int] = param([256, 256], "Hidden layer sizes of actor and critics")
     ent_coef: float | None = param(None, "Fixed entropy coefficient; null = auto-tuned")
     ent_coef_init: float = param(1.0, "Initial value of the auto-tuned entropy coefficient")
     target_entropy: float | None = param(None, "Entropy target; null = -dim(A)")
-    net_arch: list[int] = param([256, 256], "Hidden layer sizes of actor and critics")
-    her: HerConfig = param(HerConfig(), "HER settings (goal-conditioned tasks only)")
 
 
 class _LastValues(KVWriter):

@@ -39,6 +39,20 @@ METRIC_KEYS = (
 )
 GOAL_METRIC_KEYS = ("eval_success_rate",)
 
+IDENTITY_KEYS = (
+    "algo",
+    "plugin",
+    "env",
+    "env_options",
+    "seed",
+    "steps",
+    "eval_every",
+    "eval_episodes",
+    "config",
+)
+"""What a run's id hashes: what it computes. Not the experiment name, checkpoint period or
+output folder, which change where and how it is stored, not its numbers."""
+
 
 @dataclass(frozen=True)
 class RunSpec:
@@ -67,18 +81,9 @@ class RunSpec:
     @property
     def run_id(self) -> str:
         """Stable id: a hash of everything that changes what the run computes."""
-        identity = {
-            "algo": self.algo,
-            "env": self.env_id,
-            "seed": self.seed,
-            "steps": self.steps,
-            "eval_every": self.eval_every,
-            "eval_episodes": self.eval_episodes,
-            "config": self.config,
-            "plugin": self.plugin_name,
-            "env_options": self.env_options,
-        }
-        blob = json.dumps(identity, sort_keys=True, default=str).encode()
+        described = self._described()
+        identity = {key: described[key] for key in IDENTITY_KEYS}
+        blob = json.dumps(identity, sort_keys=True).encode()
         return hashlib.sha256(blob).hexdigest()[:16]
 
     @property
@@ -91,8 +96,10 @@ class RunSpec:
 
     def to_config_file(self) -> dict[str, Any]:
         """The content of ``config.yaml`` (fully resolved)."""
+        return {"run_id": self.run_id, **self._described()}
+
+    def _described(self) -> dict[str, Any]:
         return {
-            "run_id": self.run_id,
             "experiment": self.experiment,
             "algo": self.algo,
             "env": self.env_id,

@@ -7,7 +7,7 @@ Per-environment Zoo overrides live in ``algorithms/hyperparams/aeap.yml``.
 from pathlib import Path
 
 from algorithms.aeap.agent import AEAPAgent, Batch, build_aeap
-from algorithms.aeap.config import AEAPConfig, HerConfig, PruningConfig
+from algorithms.aeap.config import AEAPConfig, PruningConfig
 from benchsuite import AlgorithmPlugin, Capabilities
 
 AEAP_PLUGIN = AlgorithmPlugin(
@@ -28,7 +28,6 @@ __all__ = [
     "AEAPAgent",
     "AEAPConfig",
     "Batch",
-    "HerConfig",
     "PruningConfig",
     "build_aeap",
 ]

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+from algorithms.off_policy_config import TD3BaseConfig
 from benchsuite import UserError, param
 
 
@@ -21,17 +22,7 @@ class PruningConfig:
 
 
 @dataclass(frozen=True)
-class HerConfig:
-    """Hindsight Experience Replay, used automatically on goal-conditioned tasks."""
-
-    n_sampled_goal: int = param(4, "Virtual goals sampled per real transition")
-    goal_selection_strategy: Literal["future", "final", "episode"] = param(
-        "future", "Where relabelled goals come from"
-    )
-
-
-@dataclass(frozen=True)
-class AEAPConfig:
+class AEAPConfig(TD3BaseConfig):
     """AEAP (paper Algorithm 1) on a TD3 base with the Zoo's MuJoCo hyperparameters."""
 
     # -- AEAP ---------------------------------------------------------------------------
@@ -53,21 +44,8 @@ class AEAPConfig:
     record_actor_actions: bool = param(
         False, "Add each actor's action at the first observation to the diagnostics"
     )
-    # -- TD3 base (stable-baselines3 names, Zoo td3.yml MuJoCo defaults) ------------------
-    learning_rate: float = param(1e-3, "Adam learning rate of actors and critics")
-    buffer_size: int = param(1_000_000, "Replay buffer capacity (transitions)")
-    learning_starts: int = param(10_000, "Uniform-random steps before learning starts")
-    batch_size: int = param(256, "Minibatch size (also the pruning batch)")
-    tau: float = param(0.005, "Polyak coefficient of the target networks")
-    gamma: float = param(0.99, "Discount factor")
-    train_freq: int = param(1, "Environment steps between updates")
-    gradient_steps: int = param(1, "Gradient steps per update")
-    action_noise_std: float = param(0.1, "Gaussian exploration noise std (in [-1, 1] units)")
-    policy_delay: int = param(2, "Critic updates per actor update")
-    target_policy_noise: float = param(0.2, "Target policy smoothing noise std")
-    target_noise_clip: float = param(0.5, "Clip of the target policy noise")
-    net_arch: list[int] = param([400, 300], "Hidden layer sizes of actors and critics")
-    her: HerConfig = param(HerConfig(), "HER settings (goal-conditioned tasks only)")
+    # The TD3 keys (stable-baselines3 names, Zoo td3.yml MuJoCo defaults) come from
+    # TD3BaseConfig; batch_size is also the size of the pruning batch.
 
     def validate(self) -> None:
         """Raise UserError on values the algorithm cannot run with."""

@@ -17,21 +17,13 @@ from typing import Any, Literal
 import numpy as np
 import yaml
 
+from benchsuite.results import GOAL_METRIC_KEYS, METRIC_KEYS
+
 RunStatus = Literal["done", "failed", "unfinished"]
 
 # Scalar metric keys read into float arrays; any other key is ignored unless listed in
 # `_LIST_KEYS`. A key missing from a record becomes NaN at that evaluation.
-_SCALAR_KEYS = (
-    "step",
-    "time_train_s",
-    "time_eval_s",
-    "time_wall_s",
-    "sps",
-    "eval_return_mean",
-    "eval_return_std",
-    "eval_success_rate",
-    "active_actors",
-)
+_SCALAR_KEYS = (*METRIC_KEYS, *GOAL_METRIC_KEYS)
 _LIST_KEYS = ("actor_interactions", "actor_updates", "active_mask", "actor_actions")
 
 _YamlLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml is ~10x faster
