@@ -62,8 +62,8 @@ def main() -> None:
         f"cores={os.cpu_count()} grid: {args.runs} td3 runs x {args.steps} steps, "
         f"Pendulum-v1, net {NET}"
     )
-    # (workers, torch threads per run): the default rule gives 1 worker 2 threads on 2 cores.
-    configs = [(1, threads_per_run(1)), (1, 1), (2, threads_per_run(2))]
+    # (workers, torch threads per run): one worker with 2 threads, with 1, and 2 workers x 1.
+    configs = [(1, threads_per_run(1, 2)), (1, 1), (2, threads_per_run(2))]
     results: dict[tuple[int, int], list[float]] = {c: [] for c in configs}
     for r in range(args.repeats):
         for workers, threads in configs:
@@ -78,7 +78,7 @@ def main() -> None:
         print(f"median: workers={workers} threads/run={threads}: {value:.1f} steps/s")
     base = med[configs[0]]
     print(
-        f"ratio 2 workers / 1 worker (default threads): {med[configs[2]] / base:.2f}x; "
+        f"ratio 2 workers / 1 worker with 2 threads: {med[configs[2]] / base:.2f}x; "
         f"2 workers / 1 worker at 1 thread: {med[configs[2]] / med[configs[1]]:.2f}x"
     )
 

@@ -60,7 +60,8 @@ def run(
     preset: Annotated[str | None, typer.Option(help="Algorithm preset")] = None,
     workers: Annotated[int | None, typer.Option(help="Parallel runs (default: core count)")] = None,
     threads_per_run: Annotated[
-        int | None, typer.Option(help="Torch threads per run (default: cores // workers)")
+        int | None,
+        typer.Option(help="Torch threads per run (default 1; capped at cores // workers)"),
     ] = None,
     retry_failed: Annotated[bool, typer.Option(help="Re-run runs that failed before")] = False,
     max_retries: Annotated[int, typer.Option(help="Retries of a run failing in this call")] = 0,

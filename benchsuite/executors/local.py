@@ -20,11 +20,18 @@ from benchsuite.executors.base import GridOutcome, record_dead_run
 from benchsuite.results import SUMMARY_FILE, RunSpec, read_json
 from benchsuite.stopping import request_stop
 
+DEFAULT_THREADS = 1
+"""Torch intra-op threads per run unless asked otherwise. Measured on 2 cores
+(docs/performance.md): a lone run gains 14 % from 2 threads at [256, 256] on an idle machine,
+loses 10 % at [64, 64], and slows down many-fold when another process takes a core; two runs
+with 1 thread each beat one run with 2."""
 
-def threads_per_run(workers: int, cores: int | None = None) -> int:
-    """Torch intra-op threads per run so that workers x threads <= cores."""
+
+def threads_per_run(workers: int, requested: int | None = None, cores: int | None = None) -> int:
+    """Threads per run: ``requested`` (default 1), capped so workers x threads <= cores."""
     cores = cores or os.cpu_count() or 1
-    return max(1, cores // max(1, workers))
+    cap = max(1, cores // max(1, workers))
+    return min(requested or DEFAULT_THREADS, cap)
 
 
 def _child(spec: RunSpec, threads: int) -> None:
@@ -52,7 +59,7 @@ class LocalExecutor:
     max_retries: int = 0
     run_timeout_s: float | None = None
     threads: int | None = None
-    """Torch threads per run; None = cores // workers (see :func:`threads_per_run`)."""
+    """Requested torch threads per run (None: 1); capped by :func:`threads_per_run`."""
     poll_s: float = 0.5
     stopping: int = 0
     _running: dict[str, _Running] = field(default_factory=dict)
@@ -75,7 +82,7 @@ class LocalExecutor:
 
     def _loop(self, specs: list[RunSpec], on_tick: Callable[[], None]) -> GridOutcome:
         ctx = mp.get_context("spawn")
-        threads = self.threads or threads_per_run(self.workers)
+        threads = threads_per_run(self.workers, self.threads)
         queue = [(spec, 0) for spec in specs]
         outcome = GridOutcome()
         while queue or self._running:

@@ -57,10 +57,11 @@ def test_lock_held_by_another_process_and_freed_when_it_dies(tmp_path):
 
 
 def test_threads_per_run_never_oversubscribe():
-    assert threads_per_run(1, cores=2) == 2
-    assert threads_per_run(2, cores=2) == 1
-    assert threads_per_run(8, cores=2) == 1
-    assert threads_per_run(3, cores=16) == 5
+    assert threads_per_run(1, cores=2) == 1  # default: one thread per run
+    assert threads_per_run(1, requested=2, cores=2) == 2
+    assert threads_per_run(2, requested=2, cores=2) == 1  # capped: 2 x 1 <= 2 cores
+    assert threads_per_run(8, requested=4, cores=2) == 1
+    assert threads_per_run(3, requested=8, cores=16) == 5
 
 
 def test_memory_warning_counts_concurrent_buffers(tmp_path):
