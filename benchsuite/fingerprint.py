@@ -66,6 +66,7 @@ def fingerprint() -> dict[str, Any]:
         "cpu_count": os.cpu_count(),
         "memory_gb": round(psutil.virtual_memory().total / 2**30, 1),
         "torch_threads": torch.get_num_threads(),
+        "flush_denormal": torch.tensor([1e-40]).item() == 0.0,
         "cuda": torch.cuda.is_available(),
         "git_commit": _git_commit(),
         "hostname": platform.node(),

@@ -268,6 +268,10 @@ def execute(spec: RunSpec, threads: int = 1, handle_signals: bool = False) -> di
     touched and ``{"status": "locked"}`` is returned.
     """
     torch.set_num_threads(threads)
+    # Subnormal floats cost ~100x on x86 and training makes them steadily (Adam moments of dead
+    # units decaying to zero); flushing them to zero changes results only below 1.2e-38. Set
+    # for every run alike, so no algorithm's wall-clock gains from it over another's.
+    torch.set_flush_denormal(True)
     prepare_dir(spec)
     lock = RunLock(spec.run_dir)
     if not lock.acquire():
