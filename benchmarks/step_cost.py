@@ -87,9 +87,17 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=1000, help="steps per timed window")
     parser.add_argument("--repeats", type=int, default=5, help="timed windows per contender")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--no-flush-denormal",
+        action="store_true",
+        help="keep subnormal floats (the harness flushes them for every run alike)",
+    )
     args = parser.parse_args()
 
     torch.set_num_threads(args.threads)
+    # As benchsuite.harness does for every run: the same setting for all three contenders.
+    torch.set_flush_denormal(not args.no_flush_denormal)
+    print(f"# flush denormals: {not args.no_flush_denormal} (all contenders alike)")
     torch.manual_seed(args.seed)
     np.random.seed(args.seed)
     contenders: dict[str, Callable[[int], None]] = {
