@@ -1,0 +1,45 @@
+run_id: cedb13e851c24b8e
+experiment: demo
+algo: td3
+env: Pendulum-v1
+seed: 1
+steps: 6000
+eval_every: 1000
+eval_episodes: 5
+checkpoint_every: 3000
+preset: null
+plugin: td3
+env_options: {}
+config:
+  learning_rate: 0.001
+  buffer_size: 1000000
+  learning_starts: 1000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  net_arch:
+  - 64
+  - 64
+  her:
+    n_sampled_goal: 4
+    goal_selection_strategy: future
+  action_noise_std: 0.1
+  policy_delay: 2
+  target_policy_noise: 0.2
+  target_noise_clip: 0.5
+env_info:
+  env_id: Pendulum-v1
+  family: classic
+  task: Pendulum
+  version: v1
+  action_kind: box
+  action_dim: 1
+  action_low:
+  - -2.0
+  action_high:
+  - 2.0
+  max_episode_steps: 200
+  goal_conditioned: false
+  obs_dim: 3
