@@ -233,6 +233,10 @@ def bandit_positions(data: Dataset, out_dir: Path) -> FigureFile | None:
         for actor in range(matrix.shape[1]):
             ax.plot(steps, matrix[:, actor], marker=".", ms=3, lw=0.8, label=f"actor {actor}")
         ax.set(title=f"{task} {method} seed {run.seed}", xlabel="env steps", ylabel="action")
+        if run.env_info.action_bounds is not None:  # the whole action range, as in Fig. 4
+            low, high = run.env_info.action_bounds
+            margin = 0.05 * (high - low)
+            ax.set_ylim(low - margin, high + margin)
         ax.legend(fontsize="x-small")
     caption = ("Each actor's action (first coordinate) at the probe observation, per evaluation; "
                "lines end where an actor is pruned.")

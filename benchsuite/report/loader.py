@@ -38,6 +38,8 @@ class EnvInfo:
     version: str
     goal_conditioned: bool
     action_dim: int
+    action_bounds: tuple[float, float] | None = None
+    """(lowest, highest) bound over the action dimensions, when config.yaml records them."""
 
 
 @dataclass
@@ -171,7 +173,15 @@ def _env_info(config: dict[str, Any]) -> EnvInfo:
         version=str(info.get("version", version)),
         goal_conditioned=bool(info.get("goal_conditioned", False)),
         action_dim=int(info.get("action_dim", 0)),
+        action_bounds=_bounds(info),
     )
+
+
+def _bounds(info: dict[str, Any]) -> tuple[float, float] | None:
+    low, high = info.get("action_low"), info.get("action_high")
+    if not low or not high:
+        return None
+    return float(min(low)), float(max(high))
 
 
 def _read_summary(run_dir: Path, warnings: list[str]) -> dict[str, Any] | None:
