@@ -151,11 +151,15 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
     for spec in outcome.by_status("locked"):
         err_console.print(f"skipped {spec.label}: another process is running it")
     n_failed = len(outcome.by_status("failed"))
-    n_stopped = len(outcome.by_status("interrupted")) + len(outcome.by_status("not started"))
+    n_interrupted = len(outcome.by_status("interrupted"))
+    n_not_started = len(outcome.by_status("not started"))
+    n_stopped = n_interrupted + n_not_started
     console.print(
         f"{len(outcome.by_status('done'))} of {len(todo)} runs finished"
         + (f", {n_failed} failed" if n_failed else "")
-        + (f", {n_stopped} interrupted (rerun to resume)" if n_stopped else "")
+        + (f", {n_interrupted} interrupted" if n_interrupted else "")
+        + (f", {n_not_started} not started" if n_not_started else "")
+        + (" (rerun the same command to continue)" if n_stopped else "")
     )
     if n_stopped:
         return 130
