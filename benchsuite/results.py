@@ -116,6 +116,13 @@ class RunSpec:
         }
 
 
+def find_run_dirs(root: Path) -> list[Path]:
+    """Every run directory (one holding ``config.yaml``) under ``root``, inclusive, sorted."""
+    if (root / CONFIG_FILE).is_file():
+        return [root]
+    return sorted(p.parent for p in root.rglob(CONFIG_FILE) if p.is_file())
+
+
 def jsonable(value: Any) -> Any:
     """Numpy scalars/arrays and non-finite floats made JSON-safe (NaN/inf -> null)."""
     if hasattr(value, "tolist"):

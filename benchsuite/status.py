@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from benchsuite.lock import is_locked
-from benchsuite.results import CONFIG_FILE, STATUS_FILE, SUMMARY_FILE, read_config, read_json
+from benchsuite.results import STATUS_FILE, SUMMARY_FILE, find_run_dirs, read_config, read_json
 
 STATES = ("done", "running", "interrupted", "failed")
 
@@ -20,13 +20,6 @@ class RunState:
     step: int
     steps: int
     cause: str = ""
-
-
-def find_run_dirs(root: Path) -> list[Path]:
-    """Every run directory (holding config.yaml) under ``root``, sorted."""
-    if (root / CONFIG_FILE).exists():
-        return [root]
-    return sorted(p.parent for p in root.rglob(CONFIG_FILE))
 
 
 def run_state(run_dir: Path) -> RunState:

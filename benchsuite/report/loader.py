@@ -17,7 +17,7 @@ from typing import Any, Literal
 import numpy as np
 import yaml
 
-from benchsuite.results import GOAL_METRIC_KEYS, METRIC_KEYS
+from benchsuite.results import GOAL_METRIC_KEYS, METRIC_KEYS, find_run_dirs
 
 RunStatus = Literal["done", "failed", "unfinished"]
 
@@ -103,17 +103,10 @@ class LoadResult:
     warnings: list[str] = field(default_factory=list)
 
 
-def discover_run_dirs(root: Path) -> list[Path]:
-    """Every directory under `root` (inclusive) that holds a `config.yaml`, sorted."""
-    if (root / "config.yaml").is_file():
-        return [root]
-    return sorted(p.parent for p in root.rglob("config.yaml") if p.is_file())
-
-
 def load_results(root: Path) -> LoadResult:
     """Read every run under `root`; unreadable runs are skipped with a warning."""
     result = LoadResult()
-    for run_dir in discover_run_dirs(root):
+    for run_dir in find_run_dirs(root):
         run = load_run(run_dir, result.warnings)
         if run is not None:
             result.runs.append(run)

@@ -6,14 +6,15 @@ from pathlib import Path
 
 import numpy as np
 
-from benchsuite.report.loader import discover_run_dirs, load_results
+from benchsuite.report.loader import load_results
+from benchsuite.results import find_run_dirs
 
 
 def test_discovers_every_run_at_any_depth(module_results: Path, damaged: dict[str, str]) -> None:
-    assert len(discover_run_dirs(module_results)) == 18
-    assert len(discover_run_dirs(module_results / "default" / "Hopper-v5")) == 8
+    assert len(find_run_dirs(module_results)) == 18
+    assert len(find_run_dirs(module_results / "default" / "Hopper-v5")) == 8
     run = module_results / damaged["failed"]
-    assert discover_run_dirs(run) == [run]
+    assert find_run_dirs(run) == [run]
 
 
 def test_statuses_and_failure(module_results: Path, damaged: dict[str, str]) -> None:
