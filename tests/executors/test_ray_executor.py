@@ -17,6 +17,9 @@ from benchsuite.results import read_jsonl
 from tests.conftest import TINY
 
 RAY = Path(sys.executable).parent / "ray"
+# A loopback-only test cluster: authentication mode stated explicitly. Left unset, Ray 2.5x
+# turns token auth on when it finds a token, and `ray start` then refuses to start without one.
+RAY_ENV = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0", "RAY_AUTH_MODE": "disabled"}
 BENCH = [sys.executable, "-c", "from benchsuite.cli import main; main()"]
 
 
@@ -31,7 +34,7 @@ def ray_head():
     pytest.importorskip("ray")
     port = _free_port()
     temp_dir = tempfile.mkdtemp(prefix="ray-", dir="/tmp")  # short: AF_UNIX paths <= 107 bytes
-    env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
+    env = RAY_ENV
     start = subprocess.run(
         [
             str(RAY),
@@ -86,6 +89,7 @@ def test_grid_on_a_local_ray_head(ray_head, tmp_path):
         capture_output=True,
         text=True,
         timeout=600,
+        env=RAY_ENV,
     )
     assert result.returncode == 0, result.stdout + result.stderr
     for algo in ("td3", "sac"):
