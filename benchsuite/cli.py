@@ -223,7 +223,8 @@ def _family_and_version(plugin: Any, env_id: str) -> tuple[str, str]:
     try:
         info = plugin.info(env_id)
     except Exception as exc:  # noqa: BLE001 - a missing optional dependency must not hide the list
-        return f"unavailable ({type(exc).__name__})", "-"
+        hint = plugin.requirement_hint or type(exc).__name__
+        return f"unavailable ({hint})", "-"
     return info.family, info.version or "-"
 
 

@@ -181,9 +181,6 @@ class JsonlSink:
             fh.flush()
             os.fsync(fh.fileno())
 
-    def count(self) -> int:
-        return sum(1 for _ in read_jsonl(self.path))
-
     def truncate_to(self, n_records: int) -> None:
         """Keep the first ``n_records`` complete lines (drops lines written after a checkpoint
         and a torn last line from a crash)."""
