@@ -30,10 +30,10 @@ import numpy as np
 from gymnasium import spaces
 
 from benchsuite import EnvInfo
-from envs.diversity import DEFAULT_EXPLORATION_BINS, DIVERSITY_OPTIONS, add_diversity
+from envs.diversity import DEFAULT_EXPLORATION_BINS, DIVERSITY_OPTIONS
 from envs.diversity import check_options as check_diversity_options
-from envs.gymnasium_generic import describe
 from envs.options import CheckedEnvPlugin
+from envs.roles import describe_and_close, prepare
 
 ENV_ID = "Bandit1D-v0"
 OBSERVATION = np.ones(1, np.float32)
@@ -96,11 +96,7 @@ def handles(env_id: str) -> bool:
 
 
 def info(env_id: str) -> EnvInfo:
-    env = gym.make(env_id)
-    try:
-        return describe(env_id, env, "bandit")
-    finally:
-        env.close()
+    return describe_and_close(env_id, gym.make(env_id), "bandit")
 
 
 def make(env_id: str, seed: int, role: str, options: Mapping[str, Any]) -> gym.Env:
@@ -108,15 +104,8 @@ def make(env_id: str, seed: int, role: str, options: Mapping[str, Any]) -> gym.E
 
     It pickles faithfully as is: it has no state beyond its RNG and ``TimeLimit``'s count.
     """
-    if role not in ("train", "eval"):
-        raise ValueError(f"role must be 'train' or 'eval', got {role!r}")
     register()
-    env = gym.make(env_id)
-    if role == "train":
-        env = add_diversity(env, options, DEFAULT_EXPLORATION_BINS)
-    env.reset(seed=seed)
-    env.action_space.seed(seed)
-    return env
+    return prepare(gym.make(env_id), seed, role, options, DEFAULT_EXPLORATION_BINS, resumable=False)
 
 
 def listed_ids() -> list[str]:

@@ -24,10 +24,10 @@ from typing import Any
 import gymnasium as gym
 
 from benchsuite import EnvInfo, UserError
-from envs.diversity import DEFAULT_EXPLORATION_BINS, DIVERSITY_OPTIONS, add_diversity
+from envs.diversity import DEFAULT_EXPLORATION_BINS, DIVERSITY_OPTIONS
 from envs.diversity import check_options as check_diversity_options
-from envs.gymnasium_generic import describe
 from envs.options import CheckedEnvPlugin
+from envs.roles import describe_and_close, prepare
 
 TASKS = ("FetchPush", "FetchSlide", "FetchPickAndPlace", "FetchReach")
 """The paper's Fetch tasks, plus FetchReach for quick checks."""
@@ -76,25 +76,13 @@ def info(env_id: str) -> EnvInfo:
 
 @functools.cache
 def _cached_info(env_id: str) -> EnvInfo:
-    env = _make_raw(env_id)
-    try:
-        return describe(env_id, env, "fetch")
-    finally:
-        env.close()
+    return describe_and_close(env_id, _make_raw(env_id), "fetch")
 
 
 def make(env_id: str, seed: int, role: str, options: Mapping[str, Any]) -> gym.Env:
     """Build and seed ``env_id``; training envs get diversity recorders and faithful pickling."""
-    from envs.resumable import ResumableMujoco
-
-    if role not in ("train", "eval"):
-        raise ValueError(f"role must be 'train' or 'eval', got {role!r}")
-    env = _make_raw(env_id)
-    if role == "train":
-        env = ResumableMujoco(add_diversity(env, options, DEFAULT_EXPLORATION_BINS))
-    env.reset(seed=seed)
-    env.action_space.seed(seed)
-    return env
+    raw = _make_raw(env_id)
+    return prepare(raw, seed, role, options, DEFAULT_EXPLORATION_BINS, resumable=True)
 
 
 def listed_ids() -> list[str]:

@@ -19,10 +19,11 @@ from typing import Any
 import gymnasium as gym
 
 from benchsuite import EnvInfo, UserError
-from envs.diversity import DEFAULT_EXPLORATION_BINS, DIVERSITY_OPTIONS, add_diversity
+from envs.diversity import DEFAULT_EXPLORATION_BINS, DIVERSITY_OPTIONS
 from envs.diversity import check_options as check_diversity_options
-from envs.gymnasium_generic import describe, family_of, split_id
+from envs.gymnasium_generic import family_of, split_id
 from envs.options import CheckedEnvPlugin
+from envs.roles import describe_and_close, prepare
 
 TASKS = ("HalfCheetah", "Hopper", "Walker2d", "Ant", "Humanoid", "Swimmer")
 """The paper's MuJoCo tasks."""
@@ -63,26 +64,13 @@ def _make_raw(env_id: str) -> gym.Env:
 @functools.cache
 def info(env_id: str) -> EnvInfo:
     """Metadata of ``env_id`` (built once, cached)."""
-    env = _make_raw(env_id)
-    try:
-        return describe(env_id, env, "mujoco")
-    finally:
-        env.close()
+    return describe_and_close(env_id, _make_raw(env_id), "mujoco")
 
 
 def make(env_id: str, seed: int, role: str, options: Mapping[str, Any]) -> gym.Env:
     """Build and seed ``env_id``; training envs get diversity recorders and faithful pickling."""
-    from envs.resumable import ResumableMujoco
-
-    if role not in ("train", "eval"):
-        raise ValueError(f"role must be 'train' or 'eval', got {role!r}")
-    env = _make_raw(env_id)
-    if role == "train":
-        task, _ = split_id(env_id)
-        env = ResumableMujoco(add_diversity(env, options, exploration_bins(task)))
-    env.reset(seed=seed)
-    env.action_space.seed(seed)
-    return env
+    task, _ = split_id(env_id)
+    return prepare(_make_raw(env_id), seed, role, options, exploration_bins(task), resumable=True)
 
 
 def listed_ids() -> list[str]:
