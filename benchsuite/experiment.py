@@ -100,20 +100,16 @@ def load_experiment_file(path: Path) -> dict[str, Any]:
 
 def build_experiment(file_fields: Mapping[str, Any], cli_fields: Mapping[str, Any]) -> Experiment:
     """Merge YAML fields and CLI fields (CLI wins; ``set`` and ``config`` merge key-wise)."""
+    given = {k: v for k, v in cli_fields.items() if v is not None and v != [] and v != {}}
     merged = dict(file_fields)
-    for key, value in cli_fields.items():
-        if key in ("set", "config") and value:
-            merged[key] = (
-                {**flatten(merged.get(key) or {}), **value}
-                if key == "set"
-                else {**(merged.get(key) or {}), **value}
-            )
-        elif value is not None and value != [] and key not in ("set", "config"):
-            merged[key] = value
-    if "seed_list" in cli_fields and cli_fields["seed_list"] is not None:
+    if "seeds" in given or "seed_list" in given:  # a seed choice on the CLI replaces the file's
         merged.pop("seeds", None)
-    if "seeds" in cli_fields and cli_fields["seeds"] is not None:
         merged.pop("seed_list", None)
+    if "set" in given:
+        given["set"] = {**flatten(merged.get("set") or {}), **given["set"]}
+    if "config" in given:
+        given["config"] = {**(merged.get("config") or {}), **given["config"]}
+    merged.update(given)
     exp = Experiment()
     try:
         exp = replace(exp, **merged)

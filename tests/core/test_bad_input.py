@@ -28,6 +28,7 @@ def _without(args: list[str], flag: str) -> list[str]:
         ([*BASE, "--preset", "huge"], "Unknown preset 'huge'"),
         (["--algo", "td3", "--env", "CartPole-v1"], "discrete action space"),
         ([*BASE, "--seed-list", "1,x"], "--seed-list expects"),
+        ([*BASE, "--seeds", "2", "--seed-list", "3,5"], "either seeds or seed_list"),
     ],
 )
 def test_bad_cli_input(bench, tmp_path, args, message):
