@@ -4,7 +4,9 @@ One process, Hopper-v5, equal networks ([256, 256]) and batch 256, pruning off (
 than the run) so N=7 is measured before any pruning. Each contender is built once and warmed
 up to ``learning_starts + warmup`` steps untimed; then the timed windows run in rotation
 (TD3, N=1, N=7, TD3, ...) so machine load drifts hit all three alike. Reported: the median
-steps/s over the windows, and the ratios the issue targets (N=1 / TD3 >= 1.3, N=7 / N=1 >= 0.9).
+steps/s over the windows, the ratios the issue targets (N=1 / TD3 >= 1.3, N=7 / N=1 >= 0.9)
+of those medians, and the same ratios paired round by round (each round's windows run back to
+back, so a paired ratio cancels load that drifts slower than a round): their median and range.
 
     .venv/bin/python benchmarks/step_cost.py                # 1 torch thread (the default)
     .venv/bin/python benchmarks/step_cost.py --threads 2
@@ -41,6 +43,7 @@ def cpu_model() -> str:
 
 def make_sb3_td3(env_id: str, learning_starts: int, seed: int) -> Callable[[int], None]:
     from stable_baselines3 import TD3
+    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.noise import NormalActionNoise
 
     env = gym.make(env_id)
@@ -56,6 +59,9 @@ def make_sb3_td3(env_id: str, learning_starts: int, seed: int) -> Callable[[int]
         seed=seed,
         verbose=0,
     )
+    # A logger with no outputs, as the harness gives SB3 (otherwise every learn() call makes
+    # a new /tmp/SB3-<date> folder).
+    model.set_logger(Logger(folder=None, output_formats=[]))
     return lambda n: model.learn(n, reset_num_timesteps=False, log_interval=None)
 
 
@@ -84,8 +90,8 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
     parser.add_argument("--learning-starts", type=int, default=1000)
     parser.add_argument("--warmup", type=int, default=200, help="untimed steps past starts")
-    parser.add_argument("--steps", type=int, default=1000, help="steps per timed window")
-    parser.add_argument("--repeats", type=int, default=5, help="timed windows per contender")
+    parser.add_argument("--steps", type=int, default=600, help="steps per timed window")
+    parser.add_argument("--repeats", type=int, default=9, help="timed windows per contender")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
         "--no-flush-denormal",
@@ -134,9 +140,18 @@ def print_table(title: str, rates: dict[str, list[float]]) -> None:
     n1_vs_td3 = median["AEAP N=1"] / median["SB3 TD3"]
     n7_vs_n1 = median["AEAP N=7"] / median["AEAP N=1"]
     print(
-        f"AEAP N=1 / SB3 TD3 = {n1_vs_td3:.2f} (target >= 1.3); "
+        f"ratio of medians: AEAP N=1 / SB3 TD3 = {n1_vs_td3:.2f} (target >= 1.3); "
         f"AEAP N=7 / AEAP N=1 = {n7_vs_n1:.2f} (target >= 0.9)"
     )
+    for label, num, den in (
+        ("N=1 / TD3", "AEAP N=1", "SB3 TD3"),
+        ("N=7 / N=1", "AEAP N=7", "AEAP N=1"),
+    ):
+        paired = [a / b for a, b in zip(rates[num], rates[den], strict=True)]
+        print(
+            f"paired by round, {label}: median {statistics.median(paired):.2f} "
+            f"(range {min(paired):.2f} to {max(paired):.2f})"
+        )
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ Each environment step t (``learn``):
 4. every ``kappa`` steps past ``learning_starts``: the shared :class:`~benchsuite.ensemble.Pruner`.
 
 Composes stable-baselines3 parts (``ReplayBuffer``, ``HerReplayBuffer`` over a one-env
-``DummyVecEnv``, ``polyak_update``) without subclassing an SB3 algorithm. Actions live in
+``DummyVecEnv``) without subclassing an SB3 algorithm. Actions live in
 [-1, 1] (tanh) inside the agent and the buffer, and are rescaled to the env's bounds only when
 sent to the env, as in SB3. See ``docs/aeap.md`` for every departure from the paper.
 """
@@ -29,7 +29,6 @@ import torch
 from gymnasium import spaces
 from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.buffers import ReplayBuffer
-from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from algorithms.aeap.config import AEAPConfig
@@ -47,6 +46,7 @@ from benchsuite.ensemble import (
     redundancy_threshold,
     selection,
     smoothed_target_actions,
+    soft_update_,
     td3_target,
 )
 
@@ -266,10 +266,10 @@ class AEAPAgent:
             self.tracker.record_update(k)
         self._record_loss(self._actor_losses, actor_loss.item() / len(members), "actor_loss")
 
-        polyak_update(self.critic.parameters(), self.critic_target.parameters(), cfg.tau)
+        soft_update_(self.critic.parameters(), self.critic_target.parameters(), cfg.tau)
         if self.actor_targets is not None:
             # Only the updated actors' targets move (an unchanged actor keeps its target).
-            polyak_update(
+            soft_update_(
                 iter_member_parameters(self.actors, members),
                 iter_member_parameters(self.actor_targets, members),
                 cfg.tau,

@@ -4,9 +4,12 @@ Generic pieces that the ensemble plugins (AEAP, GAMID, PMOE, users' own) compose
 here names an algorithm.
 
 - :mod:`.actors`: :class:`ActorEnsemble` (per-member tensors, one batched forward over any
-  subset of members) and :func:`member_optimizers` (one Adam per member).
+  subset of members).
+- :mod:`.optim`: :class:`FusedAdam`, :func:`make_adam` and :func:`member_optimizers` (one
+  Adam per member).
 - :mod:`.critics`: :class:`TwinCritic` (twin Q networks as one batched network), the TD3 target.
 - :mod:`.selection`: uniform and greedy choice over the active set.
+- :mod:`.polyak`: :func:`soft_update_` (Polyak target updates, all tensors at once).
 - :mod:`.pruning`: the dual-criterion pruning rule (:func:`decide`) and :class:`Pruner`.
 - :mod:`.diagnostics`: :class:`EnsembleTracker` (active set, per-member counts, events).
 """
@@ -15,8 +18,6 @@ from benchsuite.ensemble import selection
 from benchsuite.ensemble.actors import (
     ActorEnsemble,
     iter_member_parameters,
-    make_adam,
-    member_optimizers,
     member_seeds,
 )
 from benchsuite.ensemble.critics import (
@@ -27,6 +28,8 @@ from benchsuite.ensemble.critics import (
     td3_target,
 )
 from benchsuite.ensemble.diagnostics import EnsembleTracker
+from benchsuite.ensemble.optim import FusedAdam, make_adam, member_optimizers
+from benchsuite.ensemble.polyak import soft_update_
 from benchsuite.ensemble.pruning import (
     PruneDecision,
     Pruner,
@@ -40,6 +43,7 @@ from benchsuite.ensemble.pruning import (
 __all__ = [
     "ActorEnsemble",
     "EnsembleTracker",
+    "FusedAdam",
     "PruneDecision",
     "Pruner",
     "PruningRules",
@@ -56,5 +60,6 @@ __all__ = [
     "redundancy_threshold",
     "selection",
     "smoothed_target_actions",
+    "soft_update_",
     "td3_target",
 ]

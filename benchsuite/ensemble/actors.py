@@ -4,8 +4,8 @@ Two traps shape this module (DESIGN.md, "Ensembles"):
 
 1. *One Adam over stacked weights moves every member.* Adam keeps running moments, so a member
    whose gradient is zero still moves by ``m / (sqrt(v) + eps)`` from its past moments. Here
-   every member owns its own parameter tensors and its own ``torch.optim.Adam``
-   (:func:`member_optimizers`): stepping member k's optimizer touches member k only, and the
+   every member owns its own parameter tensors and its own Adam
+   (``optim.member_optimizers``): stepping member k's optimizer touches member k only, and the
    others stay bit-for-bit unchanged.
 2. *Masking pruned members still pays for them.* Every forward takes the member indices to
    compute; callers pass the active set, so pruned members are simply absent from the compute.
@@ -21,7 +21,7 @@ gradients flow back through it into each member's own tensors.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 import torch
@@ -114,25 +114,6 @@ class ActorEnsemble(nn.Module):
                 self.member_parameters(member), source.member_parameters(source_member), strict=True
             ):
                 dst.copy_(src)
-
-
-def make_adam(params: Iterable[nn.Parameter], lr: float) -> torch.optim.Adam:
-    """``torch.optim.Adam`` with the fused kernel where this torch has it (CPU: torch >= 2.4).
-
-    The fused kernel updates all of an optimizer's tensors in one pass; on a 2-core CPU it
-    steps a [256, 256] twin critic about 2.5x faster than the default per-tensor loop, and
-    agrees with it to ~1e-8 (same algorithm, different rounding order).
-    """
-    params = list(params)
-    try:
-        return torch.optim.Adam(params, lr=lr, fused=True)
-    except (RuntimeError, ValueError, TypeError):
-        return torch.optim.Adam(params, lr=lr)
-
-
-def member_optimizers(ensemble: ActorEnsemble, lr: float) -> list[torch.optim.Adam]:
-    """One Adam per member over that member's tensors only (see the module docstring, trap 1)."""
-    return [make_adam(ensemble.member_parameters(m), lr) for m in range(ensemble.n_members)]
 
 
 def iter_member_parameters(

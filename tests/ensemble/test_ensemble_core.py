@@ -9,9 +9,12 @@ import torch
 from benchsuite.ensemble import (
     ActorEnsemble,
     EnsembleTracker,
+    FusedAdam,
     TwinCritic,
+    make_adam,
     member_optimizers,
     selection,
+    soft_update_,
 )
 
 OBS, ACT, HIDDEN = 5, 3, [16, 16]
@@ -68,6 +71,43 @@ def test_member_optimizer_leaves_other_members_bit_identical():
             assert same == (m != k), (step, m)
 
 
+def test_fused_adam_is_bit_identical_to_torch_fused_adam():
+    ours_params = list(TwinCritic(OBS, ACT, HIDDEN, seed=0).parameters())
+    torch_params = [torch.nn.Parameter(p.detach().clone()) for p in ours_params]
+    ours = FusedAdam(ours_params, lr=3e-3)
+    theirs = torch.optim.Adam(torch_params, lr=3e-3, fused=True)
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(6):
+        for a, b in zip(ours_params, torch_params, strict=True):
+            g = torch.randn(a.shape, generator=gen)
+            a.grad, b.grad = g.clone(), g.clone()
+        ours.step()
+        theirs.step()
+    for a, b in zip(ours_params, torch_params, strict=True):
+        assert torch.equal(a, b)
+    ours_state, theirs_state = ours.state_dict()["state"], theirs.state_dict()["state"]
+    for i in theirs_state:
+        for key in ("exp_avg", "exp_avg_sq", "step"):
+            assert torch.equal(ours_state[i][key], theirs_state[i][key]), (i, key)
+
+
+def test_fused_adam_skips_tensors_without_gradient_and_zero_grad_clears():
+    a, b = torch.nn.Parameter(torch.ones(3)), torch.nn.Parameter(torch.ones(3))
+    opt = make_adam([a, b], lr=0.1)
+    assert isinstance(opt, FusedAdam)
+    a.grad = torch.ones(3)
+    opt.step()
+    assert torch.all(a < 1) and torch.equal(b, torch.ones(3))
+    assert torch.equal(opt.exp_avgs[1], torch.zeros(3))
+    opt.zero_grad(set_to_none=True)
+    assert a.grad is None and b.grad is None
+
+
+def test_make_adam_falls_back_to_torch_adam_for_other_dtypes():
+    p = torch.nn.Parameter(torch.ones(3, dtype=torch.float64))
+    assert isinstance(make_adam([p], lr=0.1), torch.optim.Adam)
+
+
 def test_shared_adam_over_stacked_weights_would_move_idle_members():
     """The trap the per-member optimizers avoid (DESIGN.md, "Ensembles")."""
     w = torch.nn.Parameter(torch.ones(2, 3))
@@ -99,6 +139,28 @@ def test_critic_q1_without_param_grads():
     critic.q1(torch.randn(4, OBS), act).sum().backward()
     assert act.grad is not None
     assert all(p.grad is None for p in critic.parameters())
+
+
+def test_soft_update_is_bit_identical_to_sb3_polyak_update():
+    from stable_baselines3.common.utils import polyak_update
+
+    source = TwinCritic(OBS, ACT, HIDDEN, seed=3)
+    ours, theirs = TwinCritic(OBS, ACT, HIDDEN, seed=4), TwinCritic(OBS, ACT, HIDDEN, seed=4)
+    for _ in range(3):
+        soft_update_(source.parameters(), ours.parameters(), 0.005)
+        polyak_update(source.parameters(), theirs.parameters(), 0.005)
+    for a, b, s in zip(ours.parameters(), theirs.parameters(), source.parameters(), strict=True):
+        assert torch.equal(a, b)
+        assert not torch.equal(a, s)  # moved, but only part of the way
+    assert not any(p.requires_grad is False for p in ours.parameters())  # still trainable leaves
+
+
+def test_soft_update_refuses_mismatched_tensor_lists():
+    a, b = TwinCritic(OBS, ACT, HIDDEN, seed=0), TwinCritic(OBS, ACT, [16, 8], seed=0)
+    with pytest.raises(ValueError, match="source"):
+        soft_update_(a.parameters(), b.parameters(), 0.1)
+    with pytest.raises(ValueError, match="targets"):
+        soft_update_(list(a.parameters())[:2], list(a.parameters())[:3], 0.1)
 
 
 def test_uniform_selection_only_from_active():

@@ -1,0 +1,130 @@
+"""Adam for the ensemble core: one small optimizer per network or member, cheap to step.
+
+An ensemble algorithm steps a critic Adam every environment step and one member's Adam every
+``policy_delay`` steps, each over a handful of tensors. At that size the fixed Python cost of
+``torch.optim.Adam.step`` (parameter-group bookkeeping, the profiler hook, grouping tensors by
+device and dtype, one step counter per tensor) is as large as the update itself: on one core of
+the 2-core CI machine, stepping a [256, 256] twin critic took 389 us with
+``torch.optim.Adam(fused=True)`` against 216 us for :class:`FusedAdam`, which calls the very same
+fused kernel directly (``docs/performance.md``).
+
+:class:`FusedAdam` is Adam (Kingma and Ba; no weight decay, no AMSGrad), bit-for-bit equal to
+``torch.optim.Adam(fused=True)`` on the same tensors (a test checks this), with one step counter
+for all of its tensors: they are always stepped together here. :func:`make_adam` falls back to
+``torch.optim.Adam`` where this torch has no CPU fused kernel.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any, Protocol
+
+import torch
+
+from benchsuite.ensemble.actors import ActorEnsemble
+
+_FUSED_KERNEL = getattr(torch, "_fused_adam_", None)
+
+
+class Optimizer(Protocol):
+    """What the ensemble algorithms need of an optimizer (``torch.optim.Adam`` fits too)."""
+
+    def zero_grad(self, set_to_none: bool = True) -> None: ...
+
+    def step(self) -> None: ...
+
+    def state_dict(self) -> dict[str, Any]: ...
+
+
+class FusedAdam:
+    """Adam over ``params`` through torch's fused CPU kernel, without ``torch.optim`` overhead.
+
+    Tensors whose ``.grad`` is None at :meth:`step` are left untouched (their moments too), as
+    ``torch.optim`` does; the shared step counter still advances.
+    """
+
+    def __init__(
+        self,
+        params: Iterable[torch.Tensor],
+        lr: float,
+        betas: tuple[float, float] = (0.9, 0.999),
+        eps: float = 1e-8,
+    ) -> None:
+        if _FUSED_KERNEL is None:
+            raise RuntimeError("this torch has no torch._fused_adam_ kernel")
+        self.params = list(params)
+        if not self.params:
+            raise ValueError("FusedAdam got no tensors to optimise")
+        if any(p.dtype != torch.float32 or p.device.type != "cpu" for p in self.params):
+            raise ValueError("FusedAdam handles float32 CPU tensors only")
+        self.lr = float(lr)
+        self.betas = (float(betas[0]), float(betas[1]))
+        self.eps = float(eps)
+        self.exp_avgs = [torch.zeros_like(p) for p in self.params]
+        self.exp_avg_sqs = [torch.zeros_like(p) for p in self.params]
+        # torch.optim's fused Adam keeps float32 0-dim step tensors; the kernel only reads them.
+        self.step_count = torch.zeros((), dtype=torch.float32)
+
+    def zero_grad(self, set_to_none: bool = True) -> None:
+        for p in self.params:
+            if set_to_none:
+                p.grad = None
+            elif p.grad is not None:
+                p.grad.zero_()
+
+    @torch.no_grad()
+    def step(self) -> None:
+        self.step_count.add_(1)
+        if all(p.grad is not None for p in self.params):
+            params, exp_avgs, exp_avg_sqs = self.params, self.exp_avgs, self.exp_avg_sqs
+        else:
+            chosen = [i for i, p in enumerate(self.params) if p.grad is not None]
+            if not chosen:
+                return
+            params = [self.params[i] for i in chosen]
+            exp_avgs = [self.exp_avgs[i] for i in chosen]
+            exp_avg_sqs = [self.exp_avg_sqs[i] for i in chosen]
+        _FUSED_KERNEL(
+            params,
+            [p.grad for p in params],
+            exp_avgs,
+            exp_avg_sqs,
+            [],
+            [self.step_count] * len(params),
+            amsgrad=False,
+            lr=self.lr,
+            beta1=self.betas[0],
+            beta2=self.betas[1],
+            weight_decay=0.0,
+            eps=self.eps,
+            maximize=False,
+            grad_scale=None,
+            found_inf=None,
+        )
+
+    def state_dict(self) -> dict[str, Any]:
+        """The moments and step count, laid out as ``torch.optim.Adam.state_dict()`` does."""
+        state = {
+            i: {"step": self.step_count.clone(), "exp_avg": m, "exp_avg_sq": v}
+            for i, (m, v) in enumerate(zip(self.exp_avgs, self.exp_avg_sqs, strict=True))
+        }
+        group = {"lr": self.lr, "betas": self.betas, "eps": self.eps, "weight_decay": 0.0}
+        group["params"] = list(range(len(self.params)))
+        return {"state": state, "param_groups": [group]}
+
+
+def make_adam(params: Iterable[torch.Tensor], lr: float) -> Optimizer:
+    """:class:`FusedAdam` where torch has the fused CPU kernel (torch >= 2.4), else
+    ``torch.optim.Adam`` (same algorithm; agrees to ~1e-8, different rounding order)."""
+    params = list(params)
+    if _FUSED_KERNEL is not None:
+        try:
+            return FusedAdam(params, lr=lr)
+        except ValueError:
+            pass  # not float32 CPU tensors: torch.optim handles the general case
+    return torch.optim.Adam(params, lr=lr)
+
+
+def member_optimizers(ensemble: ActorEnsemble, lr: float) -> list[Optimizer]:
+    """One Adam per member over that member's tensors only (``actors.py``, trap 1)."""
+    return [make_adam(ensemble.member_parameters(m), lr) for m in range(ensemble.n_members)]
