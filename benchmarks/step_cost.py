@@ -65,7 +65,9 @@ def make_sb3_td3(env_id: str, learning_starts: int, seed: int) -> Callable[[int]
     return lambda n: model.learn(n, reset_num_timesteps=False, log_interval=None)
 
 
-def make_aeap(env_id: str, learning_starts: int, seed: int, n_actors: int) -> Callable[[int], None]:
+def make_aeap(
+    env_id: str, learning_starts: int, seed: int, n_actors: int, torch_adam: bool = False
+) -> Callable[[int], None]:
     from algorithms.aeap import AEAPAgent, AEAPConfig
     from benchsuite import BuildContext
     from envs.gymnasium_generic import describe
@@ -81,6 +83,13 @@ def make_aeap(env_id: str, learning_starts: int, seed: int, n_actors: int) -> Ca
     )
     ctx = BuildContext(env_info=describe(env_id, env, "mujoco"), seed=seed)
     agent = AEAPAgent(config, env, ctx)
+    if torch_adam:  # the optimizer before benchsuite.ensemble.FusedAdam, for an A/B
+        lr = config.learning_rate
+        agent.critic_optimizer = torch.optim.Adam(agent.critic.parameters(), lr=lr, fused=True)
+        agent.actor_optimizers = [
+            torch.optim.Adam(agent.actors.member_parameters(m), lr=lr, fused=True)
+            for m in range(n_actors)
+        ]
     return agent.learn
 
 
@@ -98,6 +107,11 @@ def main() -> None:
         action="store_true",
         help="keep subnormal floats (the harness flushes them for every run alike)",
     )
+    parser.add_argument(
+        "--with-torch-adam",
+        action="store_true",
+        help="add a fourth contender: AEAP N=1 stepping torch.optim.Adam(fused=True)",
+    )
     args = parser.parse_args()
 
     torch.set_num_threads(args.threads)
@@ -111,6 +125,10 @@ def main() -> None:
         "AEAP N=1": make_aeap(args.env, args.learning_starts, args.seed, 1),
         "AEAP N=7": make_aeap(args.env, args.learning_starts, args.seed, 7),
     }
+    if args.with_torch_adam:
+        contenders["AEAP N=1 torch.optim.Adam"] = make_aeap(
+            args.env, args.learning_starts, args.seed, 1, torch_adam=True
+        )
     for learn in contenders.values():
         learn(args.learning_starts + args.warmup)
     wall: dict[str, list[float]] = {name: [] for name in contenders}
@@ -143,10 +161,10 @@ def print_table(title: str, rates: dict[str, list[float]]) -> None:
         f"ratio of medians: AEAP N=1 / SB3 TD3 = {n1_vs_td3:.2f} (target >= 1.3); "
         f"AEAP N=7 / AEAP N=1 = {n7_vs_n1:.2f} (target >= 0.9)"
     )
-    for label, num, den in (
-        ("N=1 / TD3", "AEAP N=1", "SB3 TD3"),
-        ("N=7 / N=1", "AEAP N=7", "AEAP N=1"),
-    ):
+    pairs = [("N=1 / TD3", "AEAP N=1", "SB3 TD3"), ("N=7 / N=1", "AEAP N=7", "AEAP N=1")]
+    if "AEAP N=1 torch.optim.Adam" in rates:
+        pairs.append(("FusedAdam / torch.optim.Adam", "AEAP N=1", "AEAP N=1 torch.optim.Adam"))
+    for label, num, den in pairs:
         paired = [a / b for a, b in zip(rates[num], rates[den], strict=True)]
         print(
             f"paired by round, {label}: median {statistics.median(paired):.2f} "
