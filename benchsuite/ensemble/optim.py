@@ -16,6 +16,7 @@ for all of its tensors: they are always stepped together here. :func:`make_adam`
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable
 from typing import Any, Protocol
 
@@ -24,6 +25,35 @@ import torch
 from benchsuite.ensemble.actors import ActorEnsemble
 
 _FUSED_KERNEL = getattr(torch, "_fused_adam_", None)
+
+
+@functools.cache
+def fused_cpu_kernel_available() -> bool:
+    """Whether this torch runs ``_fused_adam_`` on CPU tensors (torch >= 2.4; 2.3 has it for
+    CUDA only). Probed once, on a one-element tensor."""
+    if _FUSED_KERNEL is None:
+        return False
+    p, g = torch.zeros(1), torch.ones(1)
+    m, v, step = torch.zeros(1), torch.zeros(1), torch.ones(())
+    try:
+        _FUSED_KERNEL(
+            [p],
+            [g],
+            [m],
+            [v],
+            [],
+            [step],
+            amsgrad=False,
+            lr=1e-3,
+            beta1=0.9,
+            beta2=0.999,
+            weight_decay=0.0,
+            eps=1e-8,
+            maximize=False,
+        )
+    except (RuntimeError, NotImplementedError, TypeError):
+        return False
+    return bool(p.item() < 0)
 
 
 class Optimizer(Protocol):
@@ -50,8 +80,8 @@ class FusedAdam:
         betas: tuple[float, float] = (0.9, 0.999),
         eps: float = 1e-8,
     ) -> None:
-        if _FUSED_KERNEL is None:
-            raise RuntimeError("this torch has no torch._fused_adam_ kernel")
+        if not fused_cpu_kernel_available():
+            raise RuntimeError("this torch has no CPU torch._fused_adam_ kernel")
         self.params = list(params)
         if not self.params:
             raise ValueError("FusedAdam got no tensors to optimise")
@@ -117,7 +147,7 @@ def make_adam(params: Iterable[torch.Tensor], lr: float) -> Optimizer:
     """:class:`FusedAdam` where torch has the fused CPU kernel (torch >= 2.4), else
     ``torch.optim.Adam`` (same algorithm; agrees to ~1e-8, different rounding order)."""
     params = list(params)
-    if _FUSED_KERNEL is not None:
+    if fused_cpu_kernel_available():
         try:
             return FusedAdam(params, lr=lr)
         except ValueError:

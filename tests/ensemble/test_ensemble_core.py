@@ -103,9 +103,15 @@ def test_fused_adam_skips_tensors_without_gradient_and_zero_grad_clears():
     assert a.grad is None and b.grad is None
 
 
-def test_make_adam_falls_back_to_torch_adam_for_other_dtypes():
+def test_make_adam_falls_back_to_torch_adam_for_other_dtypes_and_old_torch(monkeypatch):
+    from benchsuite.ensemble import optim
+
+    assert optim.fused_cpu_kernel_available()  # the pinned torch takes the fast path
     p = torch.nn.Parameter(torch.ones(3, dtype=torch.float64))
     assert isinstance(make_adam([p], lr=0.1), torch.optim.Adam)
+    monkeypatch.setattr(optim, "fused_cpu_kernel_available", lambda: False)  # torch 2.3
+    fallback = make_adam([torch.nn.Parameter(torch.ones(3))], lr=0.1)
+    assert isinstance(fallback, torch.optim.Adam)
 
 
 def test_shared_adam_over_stacked_weights_would_move_idle_members():
