@@ -22,14 +22,14 @@ def soft_update_(
 
     Both iterables must list matching tensors in the same order (checked: count and shapes).
     """
-    src = [s.detach() for s in sources]
-    dst = [t.detach() for t in targets]
+    src, dst = list(sources), list(targets)
     if len(src) != len(dst):
         raise ValueError(f"soft_update_: {len(src)} source tensors but {len(dst)} targets")
-    for s, t in zip(src, dst, strict=True):
+    for s, t in zip(src, dst):
         if s.shape != t.shape:
             raise ValueError(f"soft_update_: source {tuple(s.shape)} vs target {tuple(t.shape)}")
     if not dst:
         return
+    # Under no_grad, in-place ops on parameters need no .detach() views.
     torch._foreach_mul_(dst, 1.0 - tau)
     torch._foreach_add_(dst, src, alpha=tau)
