@@ -21,6 +21,7 @@ Importing this module registers the id with Gymnasium (``max_episode_steps=1``).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -30,10 +31,9 @@ import numpy as np
 from gymnasium import spaces
 
 from benchsuite import EnvInfo
-from envs.diversity import DEFAULT_EXPLORATION_BINS, DIVERSITY_OPTIONS
-from envs.diversity import check_options as check_diversity_options
-from envs.options import CheckedEnvPlugin
-from envs.roles import describe_and_close, prepare
+from envs.diversity import DEFAULT_EXPLORATION_BINS
+from envs.gymnasium_generic import describe_and_close
+from envs.roles import family_plugin, prepare
 
 ENV_ID = "Bandit1D-v0"
 OBSERVATION = np.ones(1, np.float32)
@@ -104,22 +104,19 @@ def make(env_id: str, seed: int, role: str, options: Mapping[str, Any]) -> gym.E
 
     It pickles faithfully as is: it has no state beyond its RNG and ``TimeLimit``'s count.
     """
-    register()
-    return prepare(gym.make(env_id), seed, role, options, DEFAULT_EXPLORATION_BINS, resumable=False)
+    build = functools.partial(gym.make, env_id)
+    return prepare(build, seed, role, options, DEFAULT_EXPLORATION_BINS, resumable=False)
 
 
 def listed_ids() -> list[str]:
     return [ENV_ID]
 
 
-BANDIT_PLUGIN = CheckedEnvPlugin(
+BANDIT_PLUGIN = family_plugin(
     name="bandit",
     description="1-D continuous bandit of the paper (Appendix B.3)",
     handles=handles,
     info=info,
     make=make,
     listed_ids=listed_ids,
-    priority=10,
-    option_defaults=dict(DIVERSITY_OPTIONS),
-    check_options=check_diversity_options,
 )

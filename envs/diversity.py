@@ -170,8 +170,8 @@ def _is_int(value: Any) -> bool:
 
 
 def add_diversity(env: gym.Env, options: Mapping[str, Any], default_bins: int) -> gym.Env:
-    """Wrap ``env`` with the diversity recorders that ``options`` switch on."""
-    check_options(options)
+    """Wrap ``env`` with the diversity recorders that the resolved ``options`` switch on
+    (checked by the plugin's ``resolve_options`` before any run)."""
     if options["diversity_pca"]:
         env = ActionPCA(env, options["pca_window"])
     if options["diversity_exploration"]:

@@ -24,10 +24,9 @@ from typing import Any
 import gymnasium as gym
 
 from benchsuite import EnvInfo, UserError
-from envs.diversity import DEFAULT_EXPLORATION_BINS, DIVERSITY_OPTIONS
-from envs.diversity import check_options as check_diversity_options
-from envs.options import CheckedEnvPlugin
-from envs.roles import describe_and_close, prepare
+from envs.diversity import DEFAULT_EXPLORATION_BINS
+from envs.gymnasium_generic import describe_and_close
+from envs.roles import family_plugin, prepare
 
 TASKS = ("FetchPush", "FetchSlide", "FetchPickAndPlace", "FetchReach")
 """The paper's Fetch tasks, plus FetchReach for quick checks."""
@@ -81,23 +80,20 @@ def _cached_info(env_id: str) -> EnvInfo:
 
 def make(env_id: str, seed: int, role: str, options: Mapping[str, Any]) -> gym.Env:
     """Build and seed ``env_id``; training envs get diversity recorders and faithful pickling."""
-    raw = _make_raw(env_id)
-    return prepare(raw, seed, role, options, DEFAULT_EXPLORATION_BINS, resumable=True)
+    build = functools.partial(_make_raw, env_id)
+    return prepare(build, seed, role, options, DEFAULT_EXPLORATION_BINS, resumable=True)
 
 
 def listed_ids() -> list[str]:
     return [f"{task}-{VERSION}" for task in TASKS]
 
 
-FETCH_PLUGIN = CheckedEnvPlugin(
+FETCH_PLUGIN = family_plugin(
     name="fetch",
     description="Fetch robotics, goal-conditioned (gymnasium-robotics v4, HER)",
     handles=handles,
     info=info,
     make=make,
     listed_ids=listed_ids,
-    priority=10,
     requirement_hint=INSTALL_HINT,
-    option_defaults=dict(DIVERSITY_OPTIONS),
-    check_options=check_diversity_options,
 )

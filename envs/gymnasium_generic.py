@@ -76,21 +76,29 @@ def _registered(env_id: str) -> bool:
     return env_id in gym.registry
 
 
-@functools.cache
-def _info(env_id: str) -> EnvInfo:
-    env = gym.make(env_id)
+def describe_and_close(env_id: str, env: gym.Env, family: str) -> EnvInfo:
+    """EnvInfo of a freshly built ``env``, which is closed afterwards."""
     try:
-        return describe(env_id, env, family_of(gym.spec(env_id)))
+        return describe(env_id, env, family)
     finally:
         env.close()
 
 
-def make(env_id: str, seed: int, role: str, options: Mapping[str, Any] | None = None) -> gym.Env:
-    """Build and seed ``env_id`` (reset with ``seed``; action space seeded too)."""
-    env = gym.make(env_id)
+def seed_env(env: gym.Env, seed: int) -> gym.Env:
+    """Reset ``env`` with ``seed`` and seed its action space; returns ``env``."""
     env.reset(seed=seed)
     env.action_space.seed(seed)
     return env
+
+
+@functools.cache
+def _info(env_id: str) -> EnvInfo:
+    return describe_and_close(env_id, gym.make(env_id), family_of(gym.spec(env_id)))
+
+
+def make(env_id: str, seed: int, role: str, options: Mapping[str, Any] | None = None) -> gym.Env:
+    """Build and seed ``env_id`` (reset with ``seed``; action space seeded too)."""
+    return seed_env(gym.make(env_id), seed)
 
 
 def _listed() -> list[str]:

@@ -19,11 +19,9 @@ from typing import Any
 import gymnasium as gym
 
 from benchsuite import EnvInfo, UserError
-from envs.diversity import DEFAULT_EXPLORATION_BINS, DIVERSITY_OPTIONS
-from envs.diversity import check_options as check_diversity_options
-from envs.gymnasium_generic import family_of, split_id
-from envs.options import CheckedEnvPlugin
-from envs.roles import describe_and_close, prepare
+from envs.diversity import DEFAULT_EXPLORATION_BINS
+from envs.gymnasium_generic import describe_and_close, family_of, split_id
+from envs.roles import family_plugin, prepare
 
 TASKS = ("HalfCheetah", "Hopper", "Walker2d", "Ant", "Humanoid", "Swimmer")
 """The paper's MuJoCo tasks."""
@@ -70,7 +68,8 @@ def info(env_id: str) -> EnvInfo:
 def make(env_id: str, seed: int, role: str, options: Mapping[str, Any]) -> gym.Env:
     """Build and seed ``env_id``; training envs get diversity recorders and faithful pickling."""
     task, _ = split_id(env_id)
-    return prepare(_make_raw(env_id), seed, role, options, exploration_bins(task), resumable=True)
+    build = functools.partial(_make_raw, env_id)
+    return prepare(build, seed, role, options, exploration_bins(task), resumable=True)
 
 
 def listed_ids() -> list[str]:
@@ -78,15 +77,12 @@ def listed_ids() -> list[str]:
     return [f"{task}-{version}" for version in VERSIONS for task in TASKS]
 
 
-MUJOCO_PLUGIN = CheckedEnvPlugin(
+MUJOCO_PLUGIN = family_plugin(
     name="mujoco",
     description="MuJoCo locomotion (Gymnasium v5, v4)",
     handles=handles,
     info=info,
     make=make,
     listed_ids=listed_ids,
-    priority=10,
     requirement_hint=INSTALL_HINT,
-    option_defaults=dict(DIVERSITY_OPTIONS),
-    check_options=check_diversity_options,
 )

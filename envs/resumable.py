@@ -38,7 +38,7 @@ def capture(env: gym.Env) -> dict[str, Any]:
     attributes = {
         name: value
         for name, value in vars(env).items()
-        if isinstance(value, _PLAIN_TYPES) and name != "data"
+        if isinstance(value, _PLAIN_TYPES)  # MjData is not one of them
     }
     return {"data": env.data, "attributes": attributes}
 
