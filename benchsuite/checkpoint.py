@@ -31,8 +31,7 @@ class HarnessState:
     time_train_s: float = 0.0
     time_eval_s: float = 0.0
     time_wall_s: float = 0.0
-    evals_done: int = 0
-    metrics_lines: int = 0
+    evals_done: int = 0  # also the number of metrics.jsonl lines (one per evaluation)
     events_lines: int = 0
     last_checkpoint_step: int = 0
 

@@ -8,6 +8,7 @@ evaluation on fresh, reproducible episode seeds.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import os
 import resource
@@ -27,7 +28,7 @@ from benchsuite.config import from_dict
 from benchsuite.errors import NonFiniteLossError
 from benchsuite.fingerprint import fingerprint
 from benchsuite.lock import RunLock
-from benchsuite.plugins import Agent, BuildContext, find_env_diagnostics
+from benchsuite.plugins import Agent, BuildContext, EnvInfo, find_env_diagnostics
 from benchsuite.results import (
     CHECKPOINT_DIR,
     EVENTS_FILE,
@@ -103,42 +104,46 @@ def _logger(spec: RunSpec) -> logging.Logger:
 class Run:
     """The state of one run while it executes (see :func:`execute`)."""
 
-    def __init__(self, spec: RunSpec, threads: int) -> None:
+    def __init__(self, spec: RunSpec) -> None:
         self.spec = spec
-        self.threads = threads
         self.dir = spec.run_dir
         self.metrics = JsonlSink(self.dir / METRICS_FILE)
         self.events = JsonlSink(self.dir / EVENTS_FILE)
         self.state = HarnessState()
         self.log = _logger(spec)
-        self.goal = bool(spec.env_info.get("goal_conditioned", False))
+        # Worked out once by the launcher (experiment.expand): the env's info, resolved options.
+        self.env_info = EnvInfo(**spec.env_info)
+        self.goal = self.env_info.goal_conditioned
         self.chunk_steps, self.chunk_time = 0, 0.0
+        # Fixed for the run; status.json repeats them at every chunk.
+        self.status_identity = {
+            "run_id": spec.run_id,
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+        }
 
     # -- set-up -------------------------------------------------------------------------
     def build(self) -> None:
         spec = self.spec
         plugin = registry.algorithm(spec.plugin_name)
         env_plugin = registry.env_plugin_for(spec.env_id)
-        info = env_plugin.info(spec.env_id)
         config = from_dict(plugin.config_cls, spec.config)
         checkpoint.seed_everything(spec.seed)
-        options = env_plugin.resolve_options(spec.env_options)
+        options = dict(spec.env_options)
         self.train_env = env_plugin.make(spec.env_id, spec.seed, "train", options)
         self.eval_env = env_plugin.make(spec.env_id, spec.seed + EVAL_SEED_OFFSET, "eval", options)
-        ctx = BuildContext(env_info=info, seed=spec.seed, run_dir=self.dir)
+        ctx = BuildContext(env_info=self.env_info, seed=spec.seed, run_dir=self.dir)
         self.agent: Agent = plugin.build(config, self.train_env, ctx)
 
     def resume_if_possible(self) -> None:
         found = checkpoint.latest(self.dir / CHECKPOINT_DIR)
-        if found is None:
-            # Nothing to resume: lines from an attempt that died before its first checkpoint go.
-            self.metrics.truncate_to(0)
-            self.events.truncate_to(0)
-            return
-        self.state = checkpoint.load(found, self.agent)
-        self.metrics.truncate_to(self.state.metrics_lines)
+        if found is not None:
+            self.state = checkpoint.load(found, self.agent)
+            self.log.info("resumed from %s at step %d", found.name, self.state.step)
+        # Lines written after the checkpoint (or, with none, by an attempt that died before its
+        # first one) go.
+        self.metrics.truncate_to(self.state.evals_done)
         self.events.truncate_to(self.state.events_lines)
-        self.log.info("resumed from %s at step %d", found.name, self.state.step)
 
     # -- the loop -----------------------------------------------------------------------
     def next_chunk(self) -> int:
@@ -188,7 +193,7 @@ class Run:
             "step": self.state.step,
             "time_train_s": self.state.time_train_s,
             "time_eval_s": self.state.time_eval_s,
-            "time_wall_s": self.state.time_wall_s + (time.perf_counter() - started),
+            "time_wall_s": self.wall_s(started),
             "sps": sps,
             **result.metrics(),
             "active_actors": 1,
@@ -196,7 +201,6 @@ class Run:
         record.update(self.agent.diagnostics())
         record.update(find_env_diagnostics(self.agent.train_env))
         self.metrics.append(record)
-        self.state.metrics_lines += 1
         for event in self.agent.pop_events():
             self.events.append(event)
             self.state.events_lines += 1
@@ -207,19 +211,19 @@ class Run:
         if not (due or force) or self.state.step == self.state.last_checkpoint_step:
             return
         self.state.last_checkpoint_step = self.state.step
-        wall = self.state.time_wall_s
-        self.state.time_wall_s = wall + (time.perf_counter() - started)
-        checkpoint.save(self.dir / CHECKPOINT_DIR, self.agent, self.state)
-        self.state.time_wall_s = wall
+        saved = dataclasses.replace(self.state, time_wall_s=self.wall_s(started))
+        checkpoint.save(self.dir / CHECKPOINT_DIR, self.agent, saved)
+
+    def wall_s(self, started: float) -> float:
+        """Wall-clock seconds of the run so far: earlier attempts plus this one."""
+        return self.state.time_wall_s + (time.perf_counter() - started)
 
     def write_status(self, state: str, last: dict[str, Any] | None = None) -> None:
         write_json(
             self.dir / STATUS_FILE,
             {
                 "state": state,
-                "run_id": self.spec.run_id,
-                "pid": os.getpid(),
-                "host": socket.gethostname(),
+                **self.status_identity,
                 "step": self.state.step,
                 "steps": self.spec.steps,
                 "sps": (last or {}).get("sps"),
@@ -286,7 +290,7 @@ def execute(spec: RunSpec, threads: int = 1, handle_signals: bool = False) -> di
 
 
 def _execute_locked(spec: RunSpec, threads: int, stop: StopRequest) -> dict[str, Any]:
-    run = Run(spec, threads)
+    run = Run(spec)
     started = time.perf_counter()
     failure: dict[str, Any] | None = None
     record: dict[str, Any] | None = None

@@ -25,7 +25,7 @@ def soft_update_(
     src, dst = list(sources), list(targets)
     if len(src) != len(dst):
         raise ValueError(f"soft_update_: {len(src)} source tensors but {len(dst)} targets")
-    for s, t in zip(src, dst):
+    for s, t in zip(src, dst, strict=True):
         if s.shape != t.shape:
             raise ValueError(f"soft_update_: source {tuple(s.shape)} vs target {tuple(t.shape)}")
     if not dst:

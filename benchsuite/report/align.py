@@ -50,9 +50,7 @@ def interpolate(steps: np.ndarray, values: np.ndarray, grid: np.ndarray) -> np.n
     return out
 
 
-def align(
-    curves: Sequence[tuple[np.ndarray, np.ndarray]], grid: np.ndarray
-) -> np.ndarray:
+def align(curves: Sequence[tuple[np.ndarray, np.ndarray]], grid: np.ndarray) -> np.ndarray:
     """Stack (steps, values) curves onto `grid`: shape (n_curves, len(grid)), NaN-padded."""
     if not curves:
         return np.empty((0, grid.size))

@@ -76,7 +76,10 @@ def build_tables(
 
 
 def _write_outputs(
-    out: Path, fmt: str, tables: Sequence[Table], figures: Sequence[FigureFile],
+    out: Path,
+    fmt: str,
+    tables: Sequence[Table],
+    figures: Sequence[FigureFile],
     warnings: Sequence[str],
 ) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
@@ -86,8 +89,9 @@ def _write_outputs(
         path.write_text(render(table, fmt), encoding="utf-8")
         written.append(path)
     if fmt == "csv":  # CSV has no room for the notes that define the numbers
-        notes = "".join(f"{t.title}\n" + "".join(f"- {n}\n" for n in t.notes) + "\n"
-                        for t in tables)
+        notes = "".join(
+            f"{t.title}\n" + "".join(f"- {n}\n" for n in t.notes) + "\n" for t in tables
+        )
         written.append(out / "notes.txt")
         written[-1].write_text(notes, encoding="utf-8")
     if fmt == "html":
@@ -139,8 +143,13 @@ def report_command(
 
 
 def _print_summary(
-    console: Console, fmt: str, tables: Sequence[Table], warnings: Sequence[str],
-    data: Dataset, written: Sequence[Path], drawn: Sequence[FigureFile],
+    console: Console,
+    fmt: str,
+    tables: Sequence[Table],
+    warnings: Sequence[str],
+    data: Dataset,
+    written: Sequence[Path],
+    drawn: Sequence[FigureFile],
 ) -> None:
     for warning in warnings:
         console.print(f"[yellow]warning:[/yellow] {escape(warning)}", soft_wrap=True)

@@ -102,9 +102,11 @@ def run_final(run: Run, rule: FinalRule) -> float:
 
 def _task_order(runs: list[Run]) -> list[str]:
     families = list(FAMILY_TITLES)
+
     def key(env: str) -> tuple[int, str]:
         family = next(r.env_info.family for r in runs if r.env == env)
         return (families.index(family) if family in families else len(families), env)
+
     return sorted({r.env for r in runs}, key=key)
 
 

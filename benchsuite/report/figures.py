@@ -27,11 +27,24 @@ from benchsuite.report.tables import mean_selection
 PNG_DPI = 90
 # A fixed title height skips matplotlib's per-axes title auto-positioning (a costly
 # bounding-box pass); small fonts keep 4 subplots per row readable.
-_RC = {"axes.titley": 1.0, "axes.titlesize": "medium", "axes.labelsize": "small",
-       "xtick.labelsize": "small", "ytick.labelsize": "small"}
+_RC = {
+    "axes.titley": 1.0,
+    "axes.titlesize": "medium",
+    "axes.labelsize": "small",
+    "xtick.labelsize": "small",
+    "ytick.labelsize": "small",
+}
 _COLORS = [
-    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
-    "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf",
+    "#1f77b4",
+    "#ff7f0e",
+    "#2ca02c",
+    "#d62728",
+    "#9467bd",
+    "#8c564b",
+    "#e377c2",
+    "#7f7f7f",
+    "#bcbd22",
+    "#17becf",
 ]
 
 
@@ -60,8 +73,14 @@ def _subplots(n: int, title: str) -> tuple[Figure, list[Axes]]:
     nrows = max(1, math.ceil(n / ncols))
     width, height = 3.4 * ncols, 2.7 * nrows + 1.0
     fig = Figure(figsize=(width, height))
-    fig.subplots_adjust(left=0.75 / width, right=1 - 0.15 / width, top=1 - 0.55 / height,
-                        bottom=0.95 / height, wspace=0.45, hspace=0.6)
+    fig.subplots_adjust(
+        left=0.75 / width,
+        right=1 - 0.15 / width,
+        top=1 - 0.55 / height,
+        bottom=0.95 / height,
+        wspace=0.45,
+        hspace=0.6,
+    )
     axes = list(fig.subplots(nrows, ncols, squeeze=False).ravel())
     for ax in axes[n:]:
         ax.set_visible(False)
@@ -79,8 +98,13 @@ def _legend(fig: Figure, axes: Sequence[Axes]) -> None:
                 handles[label] = handle
                 labels.append(label)
     if labels:
-        fig.legend([handles[x] for x in labels], labels, loc="lower center",
-                   ncols=min(6, len(labels)), fontsize="small")
+        fig.legend(
+            [handles[x] for x in labels],
+            labels,
+            loc="lower center",
+            ncols=min(6, len(labels)),
+            fontsize="small",
+        )
 
 
 def _save(fig: Figure, out_dir: Path, name: str, title: str, caption: str) -> FigureFile:
@@ -120,9 +144,11 @@ def learning_curves(data: Dataset, out_dir: Path) -> FigureFile:
         _plot_bands(data, ax, task, lambda r: r.score_key)
         ax.set(title=task, xlabel="env steps", ylabel=_ylabel(data, task))
     _legend(fig, axes)
-    caption = ("Mean ± std over seeds on a common step grid (linear interpolation, no "
-               "extrapolation past a run's last evaluation); failed and unfinished runs "
-               "included where they have evaluations.")
+    caption = (
+        "Mean ± std over seeds on a common step grid (linear interpolation, no "
+        "extrapolation past a run's last evaluation); failed and unfinished runs "
+        "included where they have evaluations."
+    )
     return _save(fig, out_dir, "learning_curves", "Learning curves", caption)
 
 
@@ -147,14 +173,19 @@ def wallclock_scatter(data: Dataset, out_dir: Path) -> FigureFile:
             ax.scatter(*xy.mean(axis=0), s=60, color=color, edgecolor="k", label=method)
         ax.set(title=task, xlabel="training time [s]", ylabel=f"final {_ylabel(data, task)}")
     _legend(fig, axes)
-    caption = ("Small dots: done runs; large dots: their mean. Upper left is better. "
-               + data.rule.describe())
+    caption = (
+        "Small dots: done runs; large dots: their mean. Upper left is better. "
+        + data.rule.describe()
+    )
     return _save(fig, out_dir, "return_vs_wallclock", "Final score vs wall-clock", caption)
 
 
 def _ensemble_tasks(data: Dataset, key: str) -> list[str]:
-    return [t for t in data.tasks if any(_is_ensemble(r, key) for m in data.methods
-                                         for r in data.cell(t, m))]
+    return [
+        t
+        for t in data.tasks
+        if any(_is_ensemble(r, key) for m in data.methods for r in data.cell(t, m))
+    ]
 
 
 def _is_ensemble(run: Run, key: str) -> bool:
@@ -191,8 +222,10 @@ def selection_bars(data: Dataset, out_dir: Path) -> FigureFile | None:
         return None
     fig, axes = _subplots(len(tasks), "Actor selection ratios")
     for ax, task in zip(axes, tasks, strict=True):
-        found = [(m, mean_selection([r for r in data.cell(task, m) if r.status == "done"]))
-                 for m in data.methods]
+        found = [
+            (m, mean_selection([r for r in data.cell(task, m) if r.status == "done"]))
+            for m in data.methods
+        ]
         found = [(m, r) for m, r in found if r is not None]
         width = 0.8 / max(1, len(found))
         for i, (method, ratios) in enumerate(found):
@@ -200,16 +233,19 @@ def selection_bars(data: Dataset, out_dir: Path) -> FigureFile | None:
             ax.bar(x, 100 * ratios, width, color=_color(data, method), label=method)
         ax.set(title=task, xlabel="actor (by share)", ylabel="interactions [%]")
     _legend(fig, axes)
-    caption = ("Share of environment interactions per actor at the end of done runs, actors "
-               "sorted by share, mean over seeds.")
+    caption = (
+        "Share of environment interactions per actor at the end of done runs, actors "
+        "sorted by share, mean over seeds."
+    )
     return _save(fig, out_dir, "selection_ratios", "Actor selection ratios", caption)
 
 
 def _positions(run: Run) -> tuple[np.ndarray, np.ndarray]:
     """Steps (n,) and first action coordinate per actor (n, n_actors), NaN when pruned."""
     steps, rows = [], []
-    for step, actions in zip(run.metrics.column("step"), run.metrics.lists["actor_actions"],
-                             strict=True):
+    for step, actions in zip(
+        run.metrics.column("step"), run.metrics.lists["actor_actions"], strict=True
+    ):
         if actions is None:
             continue
         steps.append(step)
@@ -223,8 +259,12 @@ def _positions(run: Run) -> tuple[np.ndarray, np.ndarray]:
 
 def bandit_positions(data: Dataset, out_dir: Path) -> FigureFile | None:
     """Actor actions at the probe observation over steps, first seed per method (Fig. 4)."""
-    panels = [(t, m, data.cell(t, m)[0]) for t in data.tasks for m in data.methods
-              if data.cell(t, m) and data.cell(t, m)[0].metrics.last_list("actor_actions")]
+    panels = [
+        (t, m, data.cell(t, m)[0])
+        for t in data.tasks
+        for m in data.methods
+        if data.cell(t, m) and data.cell(t, m)[0].metrics.last_list("actor_actions")
+    ]
     if not panels:
         return None
     fig, axes = _subplots(len(panels), "Bandit actor positions")
@@ -238,15 +278,16 @@ def bandit_positions(data: Dataset, out_dir: Path) -> FigureFile | None:
             margin = 0.05 * (high - low)
             ax.set_ylim(low - margin, high + margin)
         ax.legend(fontsize="x-small")
-    caption = ("Each actor's action (first coordinate) at the probe observation, per evaluation; "
-               "lines end where an actor is pruned.")
+    caption = (
+        "Each actor's action (first coordinate) at the probe observation, per evaluation; "
+        "lines end where an actor is pruned."
+    )
     return _save(fig, out_dir, "bandit_positions", "Bandit actor positions", caption)
 
 
 def write_figures(data: Dataset, out_dir: Path) -> list[FigureFile]:
     """Draw every figure kind that has data; write PNG and PDF into `out_dir`."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    makers = (learning_curves, wallclock_scatter, active_actors, selection_bars,
-              bandit_positions)
+    makers = (learning_curves, wallclock_scatter, active_actors, selection_bars, bandit_positions)
     with matplotlib.rc_context(_RC):
         return [f for f in (make(data, out_dir) for make in makers) if f is not None]

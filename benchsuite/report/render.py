@@ -87,8 +87,16 @@ def to_csv(table: Table) -> str:
 
 # ---------------------------------------------------------------- LaTeX
 _LATEX_SPECIAL = {
-    "\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#",
-    "_": r"\_", "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\^{}",
+    "\\": r"\textbackslash{}",
+    "&": r"\&",
+    "%": r"\%",
+    "$": r"\$",
+    "#": r"\#",
+    "_": r"\_",
+    "{": r"\{",
+    "}": r"\}",
+    "~": r"\textasciitilde{}",
+    "^": r"\^{}",
     "±": r"$\pm$",
 }
 
@@ -109,9 +117,13 @@ def to_latex(table: Table) -> str:
     """A `table` float holding a `tabular` (no packages needed), notes as a footnote-size block."""
     n = len(table.header)
     lines = [
-        r"\begin{table}[t]", r"\centering", rf"\caption{{{latex_escape(table.title)}}}",
-        rf"\begin{{tabular}}{{l{'c' * (n - 1)}}}", r"\hline",
-        " & ".join(latex_escape(h) for h in table.header) + r" \\", r"\hline",
+        r"\begin{table}[t]",
+        r"\centering",
+        rf"\caption{{{latex_escape(table.title)}}}",
+        rf"\begin{{tabular}}{{l{'c' * (n - 1)}}}",
+        r"\hline",
+        " & ".join(latex_escape(h) for h in table.header) + r" \\",
+        r"\hline",
     ]
     for group, rows in _groups(table):
         if group:
@@ -162,7 +174,7 @@ _CSS = (
 def _html_figure(fig: FigureRef) -> str:
     data = base64.b64encode(fig.png).decode("ascii")
     return (
-        f"<figure><img alt=\"{html.escape(fig.title)}\" src=\"data:image/png;base64,{data}\"/>"
+        f'<figure><img alt="{html.escape(fig.title)}" src="data:image/png;base64,{data}"/>'
         f"<figcaption>{html.escape(fig.caption)}</figcaption></figure>"
     )
 
@@ -198,8 +210,12 @@ def _rich_cell(cell: Cell) -> str:
 
 def to_rich(table: Table) -> RichTable:
     """A rich Table for the terminal; group titles become bold section rows."""
-    out = RichTable(title=table.title, caption="\n".join(map(escape, table.notes)),
-                    caption_justify="left", show_lines=False)
+    out = RichTable(
+        title=table.title,
+        caption="\n".join(map(escape, table.notes)),
+        caption_justify="left",
+        show_lines=False,
+    )
     for column in table.header:
         out.add_column(escape(column))
     for group, rows in _groups(table):

@@ -57,8 +57,13 @@ def _config(spec: RunSpec) -> dict[str, Any]:
         "eval_episodes": 10,
         "preset": spec.preset,
         "config": {"n_actors": spec.n_actors, "learning_rate": 3e-4},
-        "env_info": {"family": spec.family, "task": task, "version": version,
-                     "goal_conditioned": spec.goal, "action_dim": 1 if spec.bandit_actions else 6},
+        "env_info": {
+            "family": spec.family,
+            "task": task,
+            "version": version,
+            "goal_conditioned": spec.goal,
+            "action_dim": 1 if spec.bandit_actions else 6,
+        },
     }
 
 
@@ -92,8 +97,11 @@ def _record(spec: RunSpec, i: int, rng: np.random.Generator) -> dict[str, Any]:
     progress = 1.0 - np.exp(-3.0 * (i + 1) / spec.n_evals)
     train_time = step / (500.0 + 100.0 * spec.seed)
     record: dict[str, Any] = {
-        "step": step, "time_train_s": train_time, "time_eval_s": 0.1 * (i + 1),
-        "time_wall_s": train_time + 0.1 * (i + 1), "sps": 500.0 + 100.0 * spec.seed,
+        "step": step,
+        "time_train_s": train_time,
+        "time_eval_s": 0.1 * (i + 1),
+        "time_wall_s": train_time + 0.1 * (i + 1),
+        "sps": 500.0 + 100.0 * spec.seed,
         "eval_return_mean": float(spec.level * progress + rng.normal(0, 0.05 * spec.level)),
         "eval_return_std": float(0.1 * spec.level),
         "active_actors": sum(_mask(spec, i)) if spec.n_actors > 1 else 1,
@@ -132,9 +140,18 @@ def _events(spec: RunSpec) -> list[dict[str, Any]]:
     for i in range(1, spec.n_evals):
         for k, (before, after) in enumerate(zip(_mask(spec, i - 1), _mask(spec, i), strict=True)):
             if before and not after:
-                events.append({"step": (i + 1) * spec.eval_every, "type": "prune", "actor": k,
-                               "rule": "redundancy", "q_values": {"0": 1.2, str(k): 0.8},
-                               "max_distance": 0.9, "min_distance": 0.1, "zeta": 0.5})
+                events.append(
+                    {
+                        "step": (i + 1) * spec.eval_every,
+                        "type": "prune",
+                        "actor": k,
+                        "rule": "redundancy",
+                        "q_values": {"0": 1.2, str(k): 0.8},
+                        "max_distance": 0.9,
+                        "min_distance": 0.1,
+                        "zeta": 0.5,
+                    }
+                )
     return events
 
 

@@ -113,8 +113,9 @@ def table2(data: Dataset) -> Table:
         cells = [_score_cell(data, task, m) for m in data.methods]
         # Rank at display precision, so that cells which read the same share a mark.
         goal = data.is_goal(task)
-        shown = [float("nan") if c.value is None else float(fmt_number(c.value, goal))
-                 for c in cells]
+        shown = [
+            float("nan") if c.value is None else float(fmt_number(c.value, goal)) for c in cells
+        ]
         for cell, mark in zip(cells, rank_marks(shown), strict=True):
             cell.mark = mark
         label = f"{task} (success rate)" if data.is_goal(task) else task
@@ -176,9 +177,13 @@ def aggregate_table(data: Dataset, reps: int = 2000, seed: int = 0) -> Table:
         iqm_est = bootstrap_ci(scores, "iqm", reps=reps, seed=seed)
         mean_est = bootstrap_ci(scores, "mean", reps=reps, seed=seed)
         estimates.append((iqm_est, mean_est))
-        row = [Cell(method), Cell(_ci_text(iqm_est), iqm_est.point),
-               Cell(_ci_text(mean_est), mean_est.point), Cell(str(len(tasks))),
-               Cell(str(scores.shape[0]))]
+        row = [
+            Cell(method),
+            Cell(_ci_text(iqm_est), iqm_est.point),
+            Cell(_ci_text(mean_est), mean_est.point),
+            Cell(str(len(tasks))),
+            Cell(str(scores.shape[0])),
+        ]
         table.rows.append(Row("", row))
     for col in (1, 2):
         marks = rank_marks([_nan(r.cells[col].value) for r in table.rows])
@@ -275,8 +280,14 @@ def _final_actors(run: Run) -> float:
 
 def efficiency_table(data: Dataset) -> Table:
     """Per task and method: training wall-clock per run, steps/s, final active actors."""
-    header = ["Task", "Algorithm", "Runs done", "Train time per run [s]", "Train steps/s",
-              "Final active actors"]
+    header = [
+        "Task",
+        "Algorithm",
+        "Runs done",
+        "Train time per run [s]",
+        "Train steps/s",
+        "Final active actors",
+    ]
     table = Table("efficiency", "Efficiency", header)
     for task in data.tasks:
         for method in data.methods:
