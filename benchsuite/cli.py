@@ -25,9 +25,9 @@ err_console = Console(stderr=True)
 
 
 def _csv(value: str | None) -> list[str] | None:
-    if value is None:
-        return None
-    return [item.strip() for item in value.split(",") if item.strip()]
+    from benchsuite.experiment import split_csv
+
+    return None if value is None else split_csv(value)
 
 
 def _int_csv(value: str | None) -> list[int] | None:
@@ -120,6 +120,7 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
     from benchsuite import ledger
     from benchsuite.memory import memory_warning
     from benchsuite.progress import ProgressView
+    from benchsuite.results import LOG_FILE
 
     planned = ledger.plan(specs)
     todo = [
@@ -146,7 +147,7 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
         f = outcome.summaries[spec.run_id].get("failure") or {}
         message = escape(f"{spec.label}: {f.get('kind')}: {f.get('message')}")
         err_console.print(
-            f"[red]failed[/red] {message} (see {spec.run_dir / 'log.txt'})", highlight=False
+            f"[red]failed[/red] {message} (see {spec.run_dir / LOG_FILE})", highlight=False
         )
     for spec in outcome.by_status("locked"):
         err_console.print(f"skipped {spec.label}: another process is running it")

@@ -8,6 +8,7 @@ Resolution order (later wins): dataclass defaults < per-environment overrides (Z
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import fnmatch
 import types
 import typing
@@ -39,16 +40,8 @@ def to_dict(config: Any) -> dict[str, Any]:
 
 
 def valid_keys(config_cls: type) -> list[str]:
-    """All dotted keys of a config dataclass, nested dataclasses expanded."""
-    keys: list[str] = []
-    hints = typing.get_type_hints(config_cls)
-    for f in dataclasses.fields(config_cls):
-        sub = hints[f.name]
-        if dataclasses.is_dataclass(sub):
-            keys.extend(f"{f.name}.{k}" for k in valid_keys(sub))
-        else:
-            keys.append(f.name)
-    return keys
+    """All dotted keys of a config dataclass, nested dataclasses expanded (field order)."""
+    return list(field_help(config_cls))
 
 
 def field_help(config_cls: type) -> dict[str, str]:
@@ -102,14 +95,13 @@ def coerce(value: Any, tp: Any, key: str) -> Any:
         options = get_args(tp)
         if value is None and type(None) in options:
             return None
-        errors = []
         for option in options:
             if option is type(None):
                 continue
             try:
                 return coerce(value, option, key)
-            except UserError as exc:
-                errors.append(str(exc))
+            except UserError:
+                continue
         raise UserError(f"'{key}': {value!r} fits none of {_type_name(tp)}")
     if origin is Literal:
         choices = get_args(tp)
@@ -158,6 +150,13 @@ def coerce(value: Any, tp: Any, key: str) -> Any:
     raise UserError(f"'{key}': unsupported config type {_type_name(tp)}")
 
 
+def unknown_key_error(key: str, keys: list[str], where: str) -> UserError:
+    """``Unknown config key 'k' <where>. Did you mean ...? Valid keys: ...``"""
+    close = difflib.get_close_matches(key, keys, n=1)
+    hint = f" Did you mean '{close[0]}'?" if close else ""
+    return UserError(f"Unknown config key '{key}' {where}.{hint} Valid keys: {', '.join(keys)}")
+
+
 def apply_overrides(config: Any, overrides: Mapping[str, Any], source: str) -> Any:
     """A copy of ``config`` with dotted-key ``overrides`` applied, each checked for type.
 
@@ -167,13 +166,7 @@ def apply_overrides(config: Any, overrides: Mapping[str, Any], source: str) -> A
     keys = valid_keys(type(config))
     for key, value in flat.items():
         if key not in keys:
-            import difflib
-
-            close = difflib.get_close_matches(key, keys, n=1)
-            hint = f" Did you mean '{close[0]}'?" if close else ""
-            raise UserError(
-                f"Unknown config key '{key}' ({source}).{hint} Valid keys: {', '.join(keys)}"
-            )
+            raise unknown_key_error(key, keys, f"({source})")
         try:
             config = _replace_dotted(config, key.split("."), value)
         except UserError as exc:

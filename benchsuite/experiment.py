@@ -6,7 +6,6 @@ any run starts: names, config keys and types, capability fit, positive budgets.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
@@ -15,7 +14,7 @@ from typing import Any
 import yaml
 
 from benchsuite import registry
-from benchsuite.config import flatten, to_dict, valid_keys
+from benchsuite.config import flatten, to_dict, unknown_key_error, valid_keys
 from benchsuite.errors import UserError
 from benchsuite.plugins import AlgorithmPlugin
 from benchsuite.results import RunSpec
@@ -94,12 +93,17 @@ def load_experiment_file(path: Path) -> dict[str, Any]:
     _expect(not unknown, f"{path}: unknown field(s) {unknown}; valid fields: {sorted(known)}")
     for key in ("algo", "env"):
         if isinstance(data.get(key), str):
-            data[key] = [s.strip() for s in data[key].split(",") if s.strip()]
+            data[key] = split_csv(data[key])
     return dict(data)
 
 
+def split_csv(value: str) -> list[str]:
+    """``"a, b,,c"`` -> ``["a", "b", "c"]`` (the CLI's and the YAML's comma lists)."""
+    return [item.strip() for item in value.split(",") if item.strip()]
+
+
 def build_experiment(file_fields: Mapping[str, Any], cli_fields: Mapping[str, Any]) -> Experiment:
-    """Merge YAML fields and CLI fields (CLI wins; ``set`` and ``config`` merge key-wise)."""
+    """Merge YAML fields and CLI fields (CLI wins; ``set`` merges key-wise)."""
     given = {k: v for k, v in cli_fields.items() if v is not None and v != [] and v != {}}
     merged = dict(file_fields)
     if "seeds" in given or "seed_list" in given:  # a seed choice on the CLI replaces the file's
@@ -107,8 +111,6 @@ def build_experiment(file_fields: Mapping[str, Any], cli_fields: Mapping[str, An
         merged.pop("seed_list", None)
     if "set" in given:
         given["set"] = {**flatten(merged.get("set") or {}), **given["set"]}
-    if "config" in given:
-        given["config"] = {**(merged.get("config") or {}), **given["config"]}
     merged.update(given)
     exp = Experiment()
     try:
@@ -189,12 +191,7 @@ def _split_set(exp: Experiment, variants: dict[str, Variant]) -> dict[str, dict[
             options = sorted(
                 {k for a in targets for k in valid_keys(variants[a].plugin.config_cls)}
             )
-            close = difflib.get_close_matches(key, options, n=1)
-            hint = f" Did you mean '{close[0]}'?" if close else ""
-            raise UserError(
-                f"Unknown config key '{key}' for {', '.join(targets)}.{hint} Valid keys: "
-                + ", ".join(options)
-            )
+            raise unknown_key_error(key, options, f"for {', '.join(targets)}")
         for algo, k in fitting.items():
             routed[algo][k] = value
     return routed

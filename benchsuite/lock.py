@@ -1,18 +1,16 @@
 """A per-run lock: two ``bench run`` processes never run the same run at once.
 
 The lock is an advisory ``flock`` on ``<run_dir>/run.lock``, held by the process executing the
-run. The kernel releases it when that process dies, however it dies (SIGKILL included), so a
-crashed run never leaves a stale lock behind. On shared storage this relies on the file
-system's lock support (NFSv4 and most cluster file systems provide it).
+run (who holds it is in the run's ``status.json``). The kernel releases it when that process
+dies, however it dies (SIGKILL included), so a crashed run never leaves a stale lock behind.
+On shared storage this relies on the file system's lock support (NFSv4 and most cluster file
+systems provide it).
 """
 
 from __future__ import annotations
 
 import fcntl
-import json
 import os
-import socket
-import time
 from pathlib import Path
 
 LOCK_FILE = "run.lock"
@@ -32,9 +30,6 @@ class RunLock:
         except BlockingIOError:
             os.close(fd)
             return False
-        owner = {"pid": os.getpid(), "host": socket.gethostname(), "since": time.time()}
-        os.ftruncate(fd, 0)
-        os.write(fd, json.dumps(owner).encode())
         self.fd = fd
         return True
 

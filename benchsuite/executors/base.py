@@ -1,4 +1,5 @@
-"""What every executor shares: recording runs that died without a summary, grid outcomes."""
+"""What every executor shares: recording runs that died without a summary, the retry rule,
+grid outcomes."""
 
 from __future__ import annotations
 
@@ -21,6 +22,16 @@ def record_dead_run(spec: RunSpec, kind: str, message: str) -> None:
         spec.run_dir / SUMMARY_FILE,
         {"run_id": spec.run_id, "status": status, "failure": failure, "message": message},
     )
+
+
+def final_summary(spec: RunSpec) -> dict[str, Any]:
+    """The run's ``summary.json`` after its process ended (``{}`` if it wrote none)."""
+    return read_json(spec.run_dir / SUMMARY_FILE) or {}
+
+
+def should_retry(summary: dict[str, Any], attempt: int, max_retries: int, stopping: int) -> bool:
+    """A failed run is tried again, up to ``max_retries`` times, unless the grid is stopping."""
+    return summary.get("status") == "failed" and attempt < max_retries and not stopping
 
 
 @dataclass

@@ -16,8 +16,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from benchsuite.executors.base import GridOutcome, record_dead_run
-from benchsuite.results import SUMMARY_FILE, RunSpec, read_json
+from benchsuite.executors.base import GridOutcome, final_summary, record_dead_run, should_retry
+from benchsuite.results import RunSpec
 from benchsuite.stopping import request_stop
 
 DEFAULT_THREADS = 1
@@ -98,11 +98,7 @@ class LocalExecutor:
                 item.proc.join()
                 del self._running[run_id]
                 summary = self._finish(item)
-                if (
-                    summary.get("status") == "failed"
-                    and item.attempt < self.max_retries
-                    and not self.stopping
-                ):
+                if should_retry(summary, item.attempt, self.max_retries, self.stopping):
                     queue.append((item.spec, item.attempt + 1))
                     continue
                 outcome.add(item.spec, summary)
@@ -133,4 +129,4 @@ class LocalExecutor:
                 record_dead_run(item.spec, "interrupted", "stopped at once (second Ctrl-C)")
             else:
                 record_dead_run(item.spec, "killed", f"process exited with code {code}")
-        return read_json(item.spec.run_dir / SUMMARY_FILE) or {}
+        return final_summary(item.spec)

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from benchsuite.errors import UserError
-from benchsuite.executors.base import GridOutcome, record_dead_run
-from benchsuite.results import SUMMARY_FILE, RunSpec, read_json
+from benchsuite.executors.base import GridOutcome, final_summary, record_dead_run, should_retry
+from benchsuite.results import RunSpec
 from benchsuite.stopping import request_stop
 
 INSTALL_HINT = "The Ray executor needs Ray: pip install 'benchsuite[ray]' (or pip install ray)"
@@ -62,11 +62,7 @@ class RayExecutor:
                 for ref in done:
                     spec, attempt = pending.pop(ref)
                     summary = self._result(ray, ref, spec)
-                    if (
-                        summary.get("status") == "failed"
-                        and attempt < self.max_retries
-                        and not self.stopping
-                    ):
+                    if should_retry(summary, attempt, self.max_retries, self.stopping):
                         pending[task.remote(spec, threads)] = (spec, attempt + 1)
                         continue
                     outcome.add(spec, summary)
@@ -92,4 +88,4 @@ class RayExecutor:
             record_dead_run(spec, "interrupted", "cancelled (second Ctrl-C)")
         except ray.exceptions.RayError as exc:
             record_dead_run(spec, "killed", f"Ray task died: {type(exc).__name__}: {exc}")
-        return read_json(spec.run_dir / SUMMARY_FILE) or {}
+        return final_summary(spec)
