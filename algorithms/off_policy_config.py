@@ -9,9 +9,13 @@ with the RL Baselines3 Zoo's td3.yml MuJoCo defaults; SAC-based configs start fr
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Literal
 
 from benchsuite import param
+
+HYPERPARAMS = Path(__file__).parent / "hyperparams"
+"""Per-environment Zoo overrides, one YAML file per TD3 or SAC base (``td3.yml``, ``sac.yml``)."""
 
 
 @dataclass(frozen=True)

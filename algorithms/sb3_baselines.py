@@ -20,10 +20,8 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.logger import KVWriter, Logger
 from stable_baselines3.common.noise import NormalActionNoise
 
-from algorithms.off_policy_config import OffPolicyConfig, TD3BaseConfig
+from algorithms.off_policy_config import HYPERPARAMS, OffPolicyConfig, TD3BaseConfig
 from benchsuite import AlgorithmPlugin, BuildContext, Capabilities, NonFiniteLossError, param
-
-HYPERPARAMS = Path(__file__).parent / "hyperparams"
 
 
 @dataclass(frozen=True)

@@ -1,13 +1,13 @@
 """``aeap``: Actor Ensemble with Adaptive Pruning (the AEAP paper, Algorithm 1).
 
 Presets: ``conservative`` (N=3, c=1.0) and ``aggressive`` (N=7, c=1.5, also the defaults).
-Per-environment Zoo overrides live in ``algorithms/hyperparams/aeap.yml``.
+Per-environment Zoo overrides are TD3's (``algorithms/hyperparams/td3.yml``): AEAP runs on the
+same TD3 base, so td3 and aeap run on equal terms.
 """
-
-from pathlib import Path
 
 from algorithms.aeap.agent import AEAPAgent, Batch, build_aeap
 from algorithms.aeap.config import AEAPConfig, PruningConfig
+from algorithms.off_policy_config import HYPERPARAMS
 from benchsuite import AlgorithmPlugin, Capabilities
 
 AEAP_PLUGIN = AlgorithmPlugin(
@@ -20,7 +20,7 @@ AEAP_PLUGIN = AlgorithmPlugin(
         "conservative": {"n_actors": 3, "c": 1.0},
         "aggressive": {"n_actors": 7, "c": 1.5},
     },
-    env_overrides_file=Path(__file__).parent.parent / "hyperparams" / "aeap.yml",
+    env_overrides_file=HYPERPARAMS / "td3.yml",
 )
 
 __all__ = [

@@ -43,6 +43,7 @@ from benchsuite.ensemble import (
     iter_member_parameters,
     make_adam,
     member_optimizers,
+    member_seeds,
     redundancy_threshold,
     selection,
     smoothed_target_actions,
@@ -89,7 +90,7 @@ class AEAPAgent:
         self.action_dim = int(env.action_space.shape[0])
         obs_dim = network_input_dim(env.observation_space, self.goal_conditioned)
         seeds = np.random.SeedSequence(ctx.seed).spawn(6)
-        torch_seed = [int(s.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1)) for s in seeds]
+        torch_seed = member_seeds(ctx.seed, 6)  # the torch seeds of the same six streams
 
         n, hidden = config.n_actors, list(config.net_arch)
         self.actors = ActorEnsemble(n, obs_dim, self.action_dim, hidden, seed=torch_seed[0])
@@ -301,9 +302,15 @@ class AEAPAgent:
 
     def _select_interaction_actor(self, obs: torch.Tensor) -> int:
         active = self.tracker.active
-        if self.config.interaction == "greedy" and len(active) > 1:
-            return selection.greedy(active, self._q1_scores(obs, active))
+        if self.config.interaction == "greedy":
+            return self._greedy_member(obs, active)
         return selection.uniform(active, self.selection_rng)
+
+    def _greedy_member(self, obs: torch.Tensor, active: Sequence[int]) -> int:
+        """The active actor with the highest Q1 at one observation (no critic call for one)."""
+        if len(active) == 1:
+            return active[0]
+        return selection.greedy(active, self._q1_scores(obs, active))
 
     @torch.no_grad()
     def _q1_scores(self, obs: torch.Tensor, active: Sequence[int]) -> np.ndarray:
@@ -345,12 +352,10 @@ class AEAPAgent:
         say which actor is evaluated); otherwise a uniform actor plus exploration noise."""
         obs_t = self._obs_tensor(obs)
         active = self.tracker.active
-        if not deterministic:
-            member = selection.uniform(active, self.act_rng)
-        elif len(active) == 1:
-            member = active[0]
+        if deterministic:
+            member = self._greedy_member(obs_t, active)
         else:
-            member = selection.greedy(active, self._q1_scores(obs_t, active))
+            member = selection.uniform(active, self.act_rng)
         action = self.actors.forward_member(obs_t, member)[0].numpy().astype(np.float64)
         if not deterministic and self.config.action_noise_std > 0:
             noise = self.act_rng.normal(0.0, self.config.action_noise_std, self.action_dim)

@@ -107,14 +107,6 @@ class ActorEnsemble(nn.Module):
             h = torch.tanh(h) if layer == last else torch.relu_(h)
         return h  # [E, B, A]
 
-    def copy_member_(self, member: int, source: ActorEnsemble, source_member: int) -> None:
-        """Overwrite member ``member``'s weights with ``source``'s member ``source_member``."""
-        with torch.no_grad():
-            for dst, src in zip(
-                self.member_parameters(member), source.member_parameters(source_member), strict=True
-            ):
-                dst.copy_(src)
-
 
 def iter_member_parameters(
     ensemble: ActorEnsemble, members: Sequence[int]

@@ -64,25 +64,22 @@ class TwinCritic(nn.Module):
         """Every critic on one batch: obs ``[B, O]``, actions ``[B, A]`` -> ``[n_critics, B]``."""
         x = torch.cat([obs, actions], dim=-1)  # [B, O + A]
         h = x.unsqueeze(0).expand(self.n_critics, *x.shape)  # [C, B, O + A]
-        for layer in self.layers[:-1]:
+        *hidden, last = self.layers  # (not self.layers[:-1]: slicing builds a new ModuleList)
+        for layer in hidden:
             h = torch.relu_(layer(h))  # [C, B, hidden] (in place: baddbmm keeps no output)
-        return self.layers[-1](h).squeeze(-1)  # [C, B]
+        return last(h).squeeze(-1)  # [C, B]
 
-    def q1(
-        self, obs: torch.Tensor, actions: torch.Tensor, grad_to_params: bool = False
-    ) -> torch.Tensor:
+    def q1(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
         """The first critic only: ``[B, O]``, ``[B, A]`` -> ``[B]`` (the actor-update critic).
 
-        With ``grad_to_params=False`` the critic's weights are detached, so backpropagating an
-        actor loss computes gradients for the actions only (the critic's own gradients would be
-        discarded before its next step anyway).
+        The critic's weights are detached, so backpropagating an actor loss computes gradients
+        for the actions only (the critic's own gradients would be discarded before its next step
+        anyway).
         """
         h = torch.cat([obs, actions], dim=-1)  # [B, O + A]
         last = len(self.layers) - 1
         for i, layer in enumerate(self.layers):
-            w, b = layer.weight[0], layer.bias[0]  # [in, out], [1, out]
-            if not grad_to_params:
-                w, b = w.detach(), b.detach()
+            w, b = layer.weight[0].detach(), layer.bias[0].detach()  # [in, out], [1, out]
             h = torch.addmm(b, h, w)
             if i != last:
                 h = torch.relu_(h)
