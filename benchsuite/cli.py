@@ -262,12 +262,7 @@ def report(
     """Tables and figures from a results folder."""
     from benchsuite.report.command import report_command
 
-    if format not in ("md", "csv", "latex", "html"):
-        raise UserError(f"--format must be md, csv, latex or html, got '{format}'")
-    if final not in ("last", "best", "lastK"):
-        raise UserError(f"--final must be last, best or lastK, got '{final}'")
-    if last_k <= 0:
-        raise UserError(f"--last-k must be positive, got {last_k}")
+    # --format, --final and --last-k are checked by report_command (exit 2 with a message).
     pairs = []
     for item in pair or []:
         a, sep, b = item.partition(":")

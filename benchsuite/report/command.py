@@ -5,6 +5,7 @@ The typer command in benchsuite/cli.py is a thin wrapper over `report_command`.
 
 from __future__ import annotations
 
+import typing
 from collections.abc import Sequence
 from pathlib import Path
 from typing import cast
@@ -27,7 +28,7 @@ from benchsuite.report.tables import (
     table2,
 )
 
-FINAL_MODES = ("last", "best", "lastK")
+FINAL_MODES: tuple[str, ...] = typing.get_args(FinalMode)
 
 
 def _fail(message: str) -> int:

@@ -9,6 +9,7 @@ over time (Fig. 4) when bandit runs are present.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -22,7 +23,7 @@ from matplotlib.figure import Figure
 from benchsuite.report.align import align, band, common_grid
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import Run
-from benchsuite.report.tables import mean_selection
+from benchsuite.report.tables import mean_selection, train_time
 
 PNG_DPI = 90
 # A fixed title height skips matplotlib's per-axes title auto-positioning (a costly
@@ -126,9 +127,12 @@ def _curve_band(runs: Sequence[Run], key: str) -> tuple[np.ndarray, np.ndarray, 
     return grid, mean, std
 
 
-def _plot_bands(data: Dataset, ax: Axes, task: str, key_of: Callable[[Run], str]) -> None:
+def _plot_bands(
+    data: Dataset, ax: Axes, task: str, keep: Callable[[Run], bool], key_of: Callable[[Run], str]
+) -> None:
+    """Per method: mean +- std band of metric ``key_of(run)`` over the runs that ``keep``."""
     for method in data.methods:
-        runs = [r for r in data.cell(task, method) if r.metrics.n_evals]
+        runs = [r for r in data.cell(task, method) if keep(r)]
         if not runs:
             continue
         grid, mean, std = _curve_band(runs, key_of(runs[0]))
@@ -141,7 +145,7 @@ def learning_curves(data: Dataset, out_dir: Path) -> FigureFile:
     """Mean +- std of the scored metric over steps, per task, every run with metrics."""
     fig, axes = _subplots(len(data.tasks), "Learning curves")
     for ax, task in zip(axes, data.tasks, strict=True):
-        _plot_bands(data, ax, task, lambda r: r.score_key)
+        _plot_bands(data, ax, task, lambda r: r.metrics.n_evals > 0, lambda r: r.score_key)
         ax.set(title=task, xlabel="env steps", ylabel=_ylabel(data, task))
     _legend(fig, axes)
     caption = (
@@ -152,19 +156,13 @@ def learning_curves(data: Dataset, out_dir: Path) -> FigureFile:
     return _save(fig, out_dir, "learning_curves", "Learning curves", caption)
 
 
-def _train_time(run: Run) -> float:
-    summary = run.summary or {}
-    value = summary.get("time_train_s")
-    return float(value) if isinstance(value, int | float) else float("nan")
-
-
 def wallclock_scatter(data: Dataset, out_dir: Path) -> FigureFile:
     """Final score vs training wall-clock per done run, with each method's mean (Fig. 7)."""
     fig, axes = _subplots(len(data.tasks), "Final score vs training wall-clock")
     for ax, task in zip(axes, data.tasks, strict=True):
         for method in data.methods:
             done = [r for r in data.cell(task, method) if r.status == "done"]
-            xy = np.array([(_train_time(r), data.final(r)) for r in done]).reshape(-1, 2)
+            xy = np.array([(train_time(r), data.final(r)) for r in done]).reshape(-1, 2)
             xy = xy[np.isfinite(xy).all(axis=1)]
             if not xy.size:
                 continue
@@ -191,7 +189,7 @@ def _ensemble_tasks(data: Dataset, key: str) -> list[str]:
 def _is_ensemble(run: Run, key: str) -> bool:
     if key == "active_actors":
         column = run.metrics.column("active_actors")
-        return bool(np.nanmax(column, initial=0) > 1) if column.size else False
+        return bool(np.nanmax(column, initial=0) > 1)
     return run.metrics.last_list(key) is not None
 
 
@@ -202,13 +200,8 @@ def active_actors(data: Dataset, out_dir: Path) -> FigureFile | None:
         return None
     fig, axes = _subplots(len(tasks), "Active actors")
     for ax, task in zip(axes, tasks, strict=True):
-        for method in data.methods:
-            runs = [r for r in data.cell(task, method) if _is_ensemble(r, "active_actors")]
-            if runs:
-                grid, mean, std = _curve_band(runs, "active_actors")
-                color = _color(data, method)
-                ax.plot(grid, mean, color=color, lw=1.2, label=method)
-                ax.fill_between(grid, mean - std, mean + std, color=color, alpha=0.2, lw=0)
+        is_ensemble = functools.partial(_is_ensemble, key="active_actors")
+        _plot_bands(data, ax, task, is_ensemble, lambda r: "active_actors")
         ax.set(title=task, xlabel="env steps", ylabel="active actors")
     _legend(fig, axes)
     caption = "Mean ± std over seeds of ensemble runs (those with more than one actor)."

@@ -17,7 +17,15 @@ from typing import Any, Literal
 import numpy as np
 import yaml
 
-from benchsuite.results import GOAL_METRIC_KEYS, METRIC_KEYS, find_run_dirs
+from benchsuite.results import (
+    CONFIG_FILE,
+    EVENTS_FILE,
+    GOAL_METRIC_KEYS,
+    METRIC_KEYS,
+    METRICS_FILE,
+    SUMMARY_FILE,
+    find_run_dirs,
+)
 
 RunStatus = Literal["done", "failed", "unfinished"]
 
@@ -136,8 +144,8 @@ def load_run(run_dir: Path, warnings: list[str]) -> Run | None:
         seed=seed,
         steps_budget=int(config.get("steps") or 0),
         env_info=env_info,
-        metrics=read_metrics(run_dir / "metrics.jsonl", warnings),
-        events=_read_events(run_dir / "events.jsonl", warnings),
+        metrics=read_metrics(run_dir / METRICS_FILE, warnings),
+        events=_read_events(run_dir / EVENTS_FILE, warnings),
         summary=summary,
         status=status,
         failure=failure,
@@ -146,7 +154,7 @@ def load_run(run_dir: Path, warnings: list[str]) -> Run | None:
 
 def _read_config(run_dir: Path, warnings: list[str]) -> dict[str, Any] | None:
     try:
-        config = yaml.load((run_dir / "config.yaml").read_text(), Loader=_YamlLoader)
+        config = yaml.load((run_dir / CONFIG_FILE).read_text(), Loader=_YamlLoader)
     except (OSError, yaml.YAMLError) as exc:
         warnings.append(f"{run_dir}: config.yaml unreadable ({exc}); run skipped")
         return None
@@ -178,7 +186,7 @@ def _bounds(info: dict[str, Any]) -> tuple[float, float] | None:
 
 
 def _read_summary(run_dir: Path, warnings: list[str]) -> dict[str, Any] | None:
-    path = run_dir / "summary.json"
+    path = run_dir / SUMMARY_FILE
     if not path.is_file():
         warnings.append(f"{run_dir}: no summary.json; counted as unfinished")
         return None

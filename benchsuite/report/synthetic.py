@@ -16,6 +16,8 @@ from typing import Any, Literal
 import numpy as np
 import yaml
 
+from benchsuite.results import CONFIG_FILE, EVENTS_FILE, METRICS_FILE, SUMMARY_FILE
+
 SummaryStatus = Literal["done", "failed", "interrupted"]
 
 
@@ -162,15 +164,15 @@ def write_run(root: Path, spec: RunSpec) -> Path:
     rng = np.random.default_rng(zlib.crc32(f"{spec.algo}/{spec.env}/{spec.seed}".encode()))
     n = spec.n_evals // 2 if spec.summary == "failed" else spec.n_evals
     records = [_record(spec, i, rng) for i in range(n)]
-    (path / "config.yaml").write_text(yaml.safe_dump(_config(spec), sort_keys=False))
+    (path / CONFIG_FILE).write_text(yaml.safe_dump(_config(spec), sort_keys=False))
     lines = [json.dumps(r) for r in records]
     if spec.truncate_last_line:
         lines.append(json.dumps(_record(spec, n, rng))[:25])
     ending = "" if spec.truncate_last_line else "\n"
-    (path / "metrics.jsonl").write_text("\n".join(lines) + ending)
-    (path / "events.jsonl").write_text("".join(json.dumps(e) + "\n" for e in _events(spec)))
+    (path / METRICS_FILE).write_text("\n".join(lines) + ending)
+    (path / EVENTS_FILE).write_text("".join(json.dumps(e) + "\n" for e in _events(spec)))
     if spec.summary is not None:
-        (path / "summary.json").write_text(json.dumps(_summary(spec, records), indent=1))
+        (path / SUMMARY_FILE).write_text(json.dumps(_summary(spec, records), indent=1))
     return path
 
 

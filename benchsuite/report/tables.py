@@ -116,9 +116,8 @@ def table2(data: Dataset) -> Table:
         shown = [
             float("nan") if c.value is None else float(fmt_number(c.value, goal)) for c in cells
         ]
-        for cell, mark in zip(cells, rank_marks(shown), strict=True):
-            cell.mark = mark
-        label = f"{task} (success rate)" if data.is_goal(task) else task
+        _set_marks(cells, shown)
+        label = f"{task} (success rate)" if goal else task
         table.rows.append(Row(data.family(task), [Cell(label), *cells]))
     table.notes = [
         data.rule.describe(),
@@ -135,6 +134,12 @@ def table2(data: Dataset) -> Table:
 
 def _nan(value: float | None) -> float:
     return float("nan") if value is None else value
+
+
+def _set_marks(cells: Sequence[Cell], values: Sequence[float]) -> None:
+    """Mark the best and second-best of ``cells`` by ``values`` (NaN never marked)."""
+    for cell, mark in zip(cells, rank_marks(values), strict=True):
+        cell.mark = mark
 
 
 def common_tasks(data: Dataset, methods: Sequence[str]) -> list[str]:
@@ -171,12 +176,10 @@ def aggregate_table(data: Dataset, reps: int = 2000, seed: int = 0) -> Table:
         table.notes.append("No task on which every algorithm has a finished run: no aggregate.")
         return table
     ranges = _ranges(data, tasks)
-    estimates = []
     for method in data.methods:
         scores = minmax_normalise(score_matrix(data, method, tasks), ranges)
         iqm_est = bootstrap_ci(scores, "iqm", reps=reps, seed=seed)
         mean_est = bootstrap_ci(scores, "mean", reps=reps, seed=seed)
-        estimates.append((iqm_est, mean_est))
         row = [
             Cell(method),
             Cell(_ci_text(iqm_est), iqm_est.point),
@@ -186,9 +189,8 @@ def aggregate_table(data: Dataset, reps: int = 2000, seed: int = 0) -> Table:
         ]
         table.rows.append(Row("", row))
     for col in (1, 2):
-        marks = rank_marks([_nan(r.cells[col].value) for r in table.rows])
-        for row, mark in zip(table.rows, marks, strict=True):
-            row.cells[col].mark = mark
+        column = [r.cells[col] for r in table.rows]
+        _set_marks(column, [_nan(c.value) for c in column])
     table.notes = _aggregate_notes(data, tasks, reps)
     return table
 
@@ -252,7 +254,8 @@ def _mean_std_text(values: Sequence[float], digits: int = 1) -> tuple[str, float
     return f"{mean:.{digits}f} ± {std:.{digits}f}", mean
 
 
-def _train_time(run: Run) -> float:
+def train_time(run: Run) -> float:
+    """Training seconds of a run: its summary's, else its last evaluation's, else NaN."""
     summary = run.summary or {}
     value = summary.get("time_train_s")
     if isinstance(value, int | float):
@@ -296,7 +299,7 @@ def efficiency_table(data: Dataset) -> Table:
                 continue
             done = [r for r in runs if r.status == "done"]
             cells = [Cell(task), Cell(method), Cell(f"{len(done)} of {len(runs)}")]
-            for fn, digits in ((_train_time, 1), (_train_sps, 1), (_final_actors, 2)):
+            for fn, digits in ((train_time, 1), (_train_sps, 1), (_final_actors, 2)):
                 text, value = _mean_std_text([fn(r) for r in done], digits)
                 cells.append(Cell(text, value))
             table.rows.append(Row(data.family(task), cells))
