@@ -19,7 +19,6 @@ import yaml
 
 from benchsuite.results import (
     CONFIG_FILE,
-    EVENTS_FILE,
     GOAL_METRIC_KEYS,
     METRIC_KEYS,
     METRICS_FILE,
@@ -92,7 +91,6 @@ class Run:
     steps_budget: int
     env_info: EnvInfo
     metrics: Metrics
-    events: list[dict[str, Any]]
     summary: dict[str, Any] | None
     status: RunStatus
     failure: str | None = None
@@ -145,7 +143,6 @@ def load_run(run_dir: Path, warnings: list[str]) -> Run | None:
         steps_budget=int(config.get("steps") or 0),
         env_info=env_info,
         metrics=read_metrics(run_dir / METRICS_FILE, warnings),
-        events=_read_events(run_dir / EVENTS_FILE, warnings),
         summary=summary,
         status=status,
         failure=failure,
@@ -242,10 +239,6 @@ def read_metrics(path: Path, warnings: list[str]) -> Metrics:
     scalars = {key: _column(records, key) for key in _SCALAR_KEYS}
     lists = {key: [r.get(key) for r in records] for key in _LIST_KEYS}
     return Metrics(scalars=scalars, lists=lists)
-
-
-def _read_events(path: Path, warnings: list[str]) -> list[dict[str, Any]]:
-    return _read_jsonl(path, warnings) if path.is_file() else []
 
 
 def _is_number(value: Any) -> bool:
