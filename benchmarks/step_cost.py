@@ -16,9 +16,7 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import statistics
-import subprocess
 import time
 from collections.abc import Callable
 
@@ -26,19 +24,10 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from benchsuite.fingerprint import cpu_model
+
 HIDDEN = [256, 256]
 BATCH = 256
-
-
-def cpu_model() -> str:
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name:"):
-                return line.split(":", 1)[1].strip()
-    except (OSError, subprocess.CalledProcessError):
-        pass
-    return platform.processor() or "unknown"
 
 
 def make_sb3_td3(env_id: str, learning_starts: int, seed: int) -> Callable[[int], None]:
