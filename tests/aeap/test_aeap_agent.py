@@ -13,9 +13,8 @@ from gymnasium import spaces
 from stable_baselines3 import HerReplayBuffer
 
 from algorithms.aeap import AEAP_PLUGIN, AEAPAgent, AEAPConfig
-from benchsuite import BuildContext, EnvInfo, NonFiniteLossError, checkpoint
+from benchsuite import BuildContext, EnvInfo, NonFiniteLossError, checkpoint, registry
 from benchsuite.checkpoint import HarnessState
-from envs.gymnasium_generic import describe
 
 
 @pytest.fixture(autouse=True, scope="module")
@@ -33,7 +32,7 @@ SMALL = AEAPConfig(net_arch=[32, 32], batch_size=32, learning_starts=50, buffer_
 def pendulum_agent(config: AEAPConfig = SMALL, seed: int = 0) -> AEAPAgent:
     env = gym.make("Pendulum-v1")
     env.reset(seed=seed)
-    ctx = BuildContext(env_info=describe("Pendulum-v1", env, "classic"), seed=seed)
+    ctx = BuildContext(env_info=registry.env_info("Pendulum-v1"), seed=seed)
     return AEAPAgent(config, env, ctx)
 
 

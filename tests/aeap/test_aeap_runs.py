@@ -10,6 +10,7 @@ import pytest
 from benchsuite import harness
 from benchsuite.experiment import build_experiment, expand
 from benchsuite.results import read_jsonl
+from tests.conftest import run_dir
 
 ENSEMBLE_KEYS = {
     "active_actors", "actor_interactions", "actor_updates", "active_mask",
@@ -41,7 +42,7 @@ def test_cli_smoke_run_writes_ensemble_metrics_and_prune_events(bench, tmp_path)
         "--out", str(tmp_path),
     )
     assert result.code == 0, result.out + result.err
-    run = tmp_path / "default" / "Pendulum-v1" / "aeap" / "seed-0"
+    run = run_dir(tmp_path, "Pendulum-v1", "aeap")
     summary = json.loads((run / "summary.json").read_text())
     assert summary["status"] == "done", summary["failure"]
     metrics = list(read_jsonl(run / "metrics.jsonl"))
@@ -50,7 +51,7 @@ def test_cli_smoke_run_writes_ensemble_metrics_and_prune_events(bench, tmp_path)
         assert ENSEMBLE_KEYS <= set(line)
         assert len(line["actor_interactions"]) == len(line["active_mask"]) == 7
         assert line["active_actors"] == sum(line["active_mask"])
-    events = [json.loads(x) for x in (run / "events.jsonl").read_text().splitlines() if x]
+    events = list(read_jsonl(run / "events.jsonl"))
     assert events, "kappa=200 over 500 learning steps must prune at least once"
     for event in events:
         assert PRUNE_KEYS <= set(event) and event["type"] == "prune"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import gymnasium as gym
 import pytest
 import torch
@@ -10,8 +12,7 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
 from algorithms.aeap import AEAPAgent, AEAPConfig, Batch
-from benchsuite import BuildContext
-from envs.gymnasium_generic import describe
+from benchsuite import BuildContext, registry
 
 HIDDEN = [32, 32]
 BATCH = 64
@@ -21,37 +22,33 @@ def linears(seq: torch.nn.Sequential) -> list[torch.nn.Linear]:
     return [m for m in seq if isinstance(m, torch.nn.Linear)]
 
 
-def copy_sb3_into_aeap(model: TD3, agent: AEAPAgent) -> None:
-    """Give the AEAP agent SB3's weights (actor, actor target, critics, critic targets)."""
-    with torch.no_grad():
-        assert agent.actor_targets is not None
-        actors = ((model.actor, agent.actors), (model.actor_target, agent.actor_targets))
-        for sb3_actor, ours in actors:
-            for layer, lin in enumerate(linears(sb3_actor.mu)):
-                ours.weights[0][layer].copy_(lin.weight.T)
-                ours.biases[0][layer].copy_(lin.bias)
-        critics = ((model.critic, agent.critic), (model.critic_target, agent.critic_target))
-        for sb3_critic, ours in critics:
-            for c, qnet in enumerate(sb3_critic.q_networks):
-                for layer, lin in enumerate(linears(qnet)):
-                    ours.layers[layer].weight[c].copy_(lin.weight.T)
-                    ours.layers[layer].bias[c, 0].copy_(lin.bias)
-
-
-def assert_same_weights(model: TD3, agent: AEAPAgent, atol: float = 1e-5) -> None:
+def paired_tensors(model: TD3, agent: AEAPAgent) -> Iterator[tuple[torch.Tensor, torch.Tensor]]:
+    """(ours, SB3's in our [in, out] layout) for every weight and bias: actor, actor target,
+    critics, critic targets."""
     assert agent.actor_targets is not None
-    pairs = [(model.actor, agent.actors), (model.actor_target, agent.actor_targets)]
-    for sb3_actor, ours in pairs:
+    actors = ((model.actor, agent.actors), (model.actor_target, agent.actor_targets))
+    for sb3_actor, ours in actors:
         for layer, lin in enumerate(linears(sb3_actor.mu)):
-            torch.testing.assert_close(ours.weights[0][layer], lin.weight.T, atol=atol, rtol=0)
-            torch.testing.assert_close(ours.biases[0][layer], lin.bias, atol=atol, rtol=0)
+            yield ours.weights[0][layer], lin.weight.T
+            yield ours.biases[0][layer], lin.bias
     critics = ((model.critic, agent.critic), (model.critic_target, agent.critic_target))
     for sb3_critic, ours in critics:
         for c, qnet in enumerate(sb3_critic.q_networks):
             for layer, lin in enumerate(linears(qnet)):
-                weight, bias = ours.layers[layer].weight[c], ours.layers[layer].bias[c, 0]
-                torch.testing.assert_close(weight, lin.weight.T, atol=atol, rtol=0)
-                torch.testing.assert_close(bias, lin.bias, atol=atol, rtol=0)
+                yield ours.layers[layer].weight[c], lin.weight.T
+                yield ours.layers[layer].bias[c, 0], lin.bias
+
+
+def copy_sb3_into_aeap(model: TD3, agent: AEAPAgent) -> None:
+    """Give the AEAP agent SB3's weights (actor, actor target, critics, critic targets)."""
+    with torch.no_grad():
+        for ours, theirs in paired_tensors(model, agent):
+            ours.copy_(theirs)
+
+
+def assert_same_weights(model: TD3, agent: AEAPAgent, atol: float = 1e-5) -> None:
+    for ours, theirs in paired_tensors(model, agent):
+        torch.testing.assert_close(ours, theirs, atol=atol, rtol=0)
 
 
 def fixed_batch(obs_dim: int, act_dim: int) -> ReplayBufferSamples:
@@ -69,32 +66,19 @@ def fixed_batch(obs_dim: int, act_dim: int) -> ReplayBufferSamples:
 @pytest.mark.parametrize("policy_delay,steps", [(1, 1), (2, 3)])
 def test_n1_update_equals_sb3_td3_train(policy_delay: int, steps: int) -> None:
     env = gym.make("Pendulum-v1")
-    model = TD3(
-        "MlpPolicy",
-        env,
+    # The hyperparameters both sides take under the same names.
+    shared = dict(
         learning_rate=1e-3,
         batch_size=BATCH,
         tau=0.005,
         gamma=0.99,
         policy_delay=policy_delay,
         target_policy_noise=0.0,
-        policy_kwargs=dict(net_arch=HIDDEN),
-        seed=0,
     )
+    model = TD3("MlpPolicy", env, **shared, policy_kwargs=dict(net_arch=HIDDEN), seed=0)
     model.set_logger(Logger(folder=None, output_formats=[]))
-    config = AEAPConfig(
-        n_actors=1,
-        target_actors=True,
-        target_policy_noise=0.0,
-        policy_delay=policy_delay,
-        learning_rate=1e-3,
-        batch_size=BATCH,
-        tau=0.005,
-        gamma=0.99,
-        net_arch=HIDDEN,
-        buffer_size=100,
-    )
-    ctx = BuildContext(env_info=describe("Pendulum-v1", env, "classic"), seed=0)
+    config = AEAPConfig(n_actors=1, target_actors=True, net_arch=HIDDEN, buffer_size=100, **shared)
+    ctx = BuildContext(env_info=registry.env_info("Pendulum-v1"), seed=0)
     agent = AEAPAgent(config, gym.make("Pendulum-v1"), ctx)
     copy_sb3_into_aeap(model, agent)
     assert_same_weights(model, agent, atol=0.0)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.conftest import TINY
+from tests.conftest import TINY, run_dir
 
 BASE = ["--algo", "td3", "--env", "Pendulum-v1", "--steps", "100"]
 
@@ -68,7 +68,7 @@ def test_missing_experiment_file(bench, tmp_path):
 def test_existing_folder_with_other_content_is_never_overwritten(bench, tmp_path):
     args = ["run", "--algo", "td3", "--env", "Pendulum-v1", "--out", str(tmp_path), *TINY]
     assert bench(*args).code == 0
-    rdir = tmp_path / "default" / "Pendulum-v1" / "td3" / "seed-0"
+    rdir = run_dir(tmp_path, "Pendulum-v1", "td3")
     before = {p: p.read_bytes() for p in rdir.iterdir() if p.is_file()}
     result = bench(*args, "--set", "gamma=0.9")
     assert result.code == 2 and "Refusing to overwrite" in " ".join(result.err.split())
@@ -76,7 +76,7 @@ def test_existing_folder_with_other_content_is_never_overwritten(bench, tmp_path
 
 
 def test_foreign_files_in_run_folder_are_refused(bench, tmp_path):
-    rdir = tmp_path / "default" / "Pendulum-v1" / "td3" / "seed-0"
+    rdir = run_dir(tmp_path, "Pendulum-v1", "td3")
     rdir.mkdir(parents=True)
     (rdir / "notes.txt").write_text("mine")
     result = bench("run", "--algo", "td3", "--env", "Pendulum-v1", "--out", str(tmp_path), *TINY)

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from benchsuite import registry
+from benchsuite.results import read_jsonl
 
 BENCH = Path(sys.executable).with_name("bench")
 STEPS, EVAL_EVERY = 200, 100
@@ -50,7 +51,7 @@ def _run_dir(root: Path, algo: str) -> Path:
 @pytest.mark.parametrize("algo", _algos())
 def test_success_rate_next_to_the_return_in_every_metrics_line(results, algo):
     run = _run_dir(results, algo)
-    lines = [json.loads(s) for s in (run / "metrics.jsonl").read_text().splitlines()]
+    lines = list(read_jsonl(run / "metrics.jsonl"))
     assert [line["step"] for line in lines] == [EVAL_EVERY, STEPS]
     for line in lines:
         assert 0.0 <= line["eval_success_rate"] <= 1.0

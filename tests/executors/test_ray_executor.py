@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from benchsuite.results import read_jsonl
-from tests.conftest import TINY
+from tests.conftest import TINY, run_dir
 
 RAY = Path(sys.executable).parent / "ray"
 # A loopback-only test cluster: authentication mode stated explicitly. Left unset, Ray 2.5x
@@ -93,7 +93,7 @@ def test_grid_on_a_local_ray_head(ray_head, tmp_path):
     )
     assert result.returncode == 0, result.stdout + result.stderr
     for algo in ("td3", "sac"):
-        rdir = out / "default" / "Pendulum-v1" / algo / "seed-0"
+        rdir = run_dir(out, "Pendulum-v1", algo)
         summary = json.loads((rdir / "summary.json").read_text())
         assert summary["status"] == "done"
         assert summary["fingerprint"]["torch_threads"] == 1

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from benchsuite.results import read_jsonl
+from tests.conftest import run_dir
 
 pytestmark = pytest.mark.slow
 
@@ -44,7 +45,7 @@ BENCH = [sys.executable, "-c", "from benchsuite.cli import main; main()"]
 
 
 def _run_dir(out: Path) -> Path:
-    return out / "default" / "Pendulum-v1" / "td3" / "seed-0"
+    return run_dir(out, "Pendulum-v1", "td3")
 
 
 def _bench(out: Path, *extra: str) -> subprocess.CompletedProcess:
