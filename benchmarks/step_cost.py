@@ -24,45 +24,35 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from benchsuite import BuildContext
 from benchsuite.fingerprint import cpu_model
 
 HIDDEN = [256, 256]
 BATCH = 256
 
 
+def _context(env_id: str, env: gym.Env, seed: int) -> BuildContext:
+    from envs.gymnasium_generic import describe
+
+    env.reset(seed=seed)
+    return BuildContext(env_info=describe(env_id, env, "mujoco"), seed=seed)
+
+
 def make_sb3_td3(env_id: str, learning_starts: int, seed: int) -> Callable[[int], None]:
-    from stable_baselines3 import TD3
-    from stable_baselines3.common.logger import Logger
-    from stable_baselines3.common.noise import NormalActionNoise
+    """The ``td3`` plugin's agent (SB3 TD3 driven in chunks, as every benchsuite run does)."""
+    from algorithms.sb3_baselines import TD3Config, build_td3
 
     env = gym.make(env_id)
-    dim = env.action_space.shape[0]
-    model = TD3(
-        "MlpPolicy",
-        env,
-        learning_rate=1e-3,
-        batch_size=BATCH,
-        learning_starts=learning_starts,
-        action_noise=NormalActionNoise(np.zeros(dim), 0.1 * np.ones(dim)),
-        policy_kwargs=dict(net_arch=HIDDEN),
-        seed=seed,
-        verbose=0,
-    )
-    # A logger with no outputs, as the harness gives SB3 (otherwise every learn() call makes
-    # a new /tmp/SB3-<date> folder).
-    model.set_logger(Logger(folder=None, output_formats=[]))
-    return lambda n: model.learn(n, reset_num_timesteps=False, log_interval=None)
+    config = TD3Config(net_arch=HIDDEN, batch_size=BATCH, learning_starts=learning_starts)
+    return build_td3(config, env, _context(env_id, env, seed)).learn
 
 
 def make_aeap(
     env_id: str, learning_starts: int, seed: int, n_actors: int, torch_adam: bool = False
 ) -> Callable[[int], None]:
     from algorithms.aeap import AEAPAgent, AEAPConfig
-    from benchsuite import BuildContext
-    from envs.gymnasium_generic import describe
 
     env = gym.make(env_id)
-    env.reset(seed=seed)
     config = AEAPConfig(
         n_actors=n_actors,
         net_arch=HIDDEN,
@@ -70,8 +60,7 @@ def make_aeap(
         learning_starts=learning_starts,
         kappa=10**12,  # no pruning during the measurement
     )
-    ctx = BuildContext(env_info=describe(env_id, env, "mujoco"), seed=seed)
-    agent = AEAPAgent(config, env, ctx)
+    agent = AEAPAgent(config, env, _context(env_id, env, seed))
     if torch_adam:  # the optimizer before benchsuite.ensemble.FusedAdam, for an A/B
         lr = config.learning_rate
         agent.critic_optimizer = torch.optim.Adam(agent.critic.parameters(), lr=lr, fused=True)
