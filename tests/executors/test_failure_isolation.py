@@ -12,18 +12,14 @@ pytestmark = pytest.mark.slow
 
 
 def test_nan_run_fails_alone_and_is_classified(bench, tmp_path):
-    result = bench(
-        "run",
-        "--algo",
-        "td3,sac",
-        "--env",
-        "Pendulum-v1",
-        "--out",
-        str(tmp_path),
-        *TINY,
-        "--set",
-        "td3.learning_rate=1e30",
-    )
+    def nan_td3_run(algos: str, *extra: str):
+        """A TINY Pendulum grid of ``algos`` whose td3 diverges (learning rate 1e30)."""
+        return bench(
+            "run", "--algo", algos, "--env", "Pendulum-v1", "--out", str(tmp_path), *TINY,
+            "--set", "td3.learning_rate=1e30", *extra,
+        )
+
+    result = nan_td3_run("td3,sac")
     assert result.code == 1
     td3 = json.loads((run_dir(tmp_path, "Pendulum-v1", "td3") / "summary.json").read_text())
     sac = json.loads((run_dir(tmp_path, "Pendulum-v1", "sac") / "summary.json").read_text())
@@ -34,34 +30,9 @@ def test_nan_run_fails_alone_and_is_classified(bench, tmp_path):
     assert status.code == 0
     assert "1 done" in status.out and "1 failed" in status.out and "nonfinite" in status.out
 
-    again = bench(
-        "run",
-        "--algo",
-        "td3",
-        "--env",
-        "Pendulum-v1",
-        "--out",
-        str(tmp_path),
-        *TINY,
-        "--set",
-        "td3.learning_rate=1e30",
-    )
+    again = nan_td3_run("td3")
     assert again.code == 0 and "failed before (use --retry-failed)" in again.out
-    retried = bench(
-        "run",
-        "--algo",
-        "td3",
-        "--env",
-        "Pendulum-v1",
-        "--out",
-        str(tmp_path),
-        *TINY,
-        "--set",
-        "td3.learning_rate=1e30",
-        "--retry-failed",
-        "--max-retries",
-        "1",
-    )
+    retried = nan_td3_run("td3", "--retry-failed", "--max-retries", "1")
     assert retried.code == 1 and "nonfinite" in retried.err
 
 
