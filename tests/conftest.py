@@ -25,6 +25,8 @@ TINY = [
     "batch_size=32",
 ]
 """CLI options for a run that trains for a few seconds on a cheap task."""
+TD3_PENDULUM = ["--algo", "td3", "--env", "Pendulum-v1"]
+"""The grid most CLI tests run: one td3 run on Pendulum."""
 
 
 @dataclass

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from tests.conftest import TINY, run_dir
+from tests.conftest import TD3_PENDULUM, TINY, run_dir
 
 pytestmark = pytest.mark.slow
 
@@ -39,10 +39,7 @@ def test_nan_run_fails_alone_and_is_classified(bench, tmp_path):
 def test_timeout_is_recorded(bench, tmp_path):
     result = bench(
         "run",
-        "--algo",
-        "td3",
-        "--env",
-        "Pendulum-v1",
+        *TD3_PENDULUM,
         "--out",
         str(tmp_path),
         "--steps",
@@ -58,10 +55,7 @@ def test_timeout_is_recorded(bench, tmp_path):
 def test_exception_is_recorded_with_traceback(bench, tmp_path):
     result = bench(
         "run",
-        "--algo",
-        "td3",
-        "--env",
-        "Pendulum-v1",
+        *TD3_PENDULUM,
         "--out",
         str(tmp_path),
         *TINY,

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from benchsuite.results import read_jsonl
-from tests.conftest import TINY, run_dir
+from tests.conftest import TD3_PENDULUM, TINY, run_dir
 
 RAY = Path(sys.executable).parent / "ray"
 # A loopback-only test cluster: authentication mode stated explicitly. Left unset, Ray 2.5x
@@ -104,10 +104,7 @@ def test_ray_missing_gives_install_hint(bench, tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
     result = bench(
         "run",
-        "--algo",
-        "td3",
-        "--env",
-        "Pendulum-v1",
+        *TD3_PENDULUM,
         "--out",
         str(tmp_path / "r"),
         "--executor",
