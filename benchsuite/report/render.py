@@ -11,7 +11,7 @@ import base64
 import csv
 import html
 import io
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from rich.markup import escape
@@ -46,11 +46,15 @@ def _md_escape(text: str) -> str:
     return text.replace("|", "\\|").replace("*", "\\*").replace("_", "\\_")
 
 
+def _styled(cell: Cell, escape_text: Callable[[str], str], best: str, second: str) -> str:
+    """The escaped text of ``cell``, wrapped by the ``best`` or ``second`` template (``{}``)."""
+    text = escape_text(cell.text)
+    template = {"best": best, "second": second}.get(cell.mark or "", "{}")
+    return template.format(text)
+
+
 def _md_cell(cell: Cell) -> str:
-    text = _md_escape(cell.text)
-    if cell.mark == "best":
-        return f"**{text}**"
-    return f"_{text}_" if cell.mark == "second" else text
+    return _styled(cell, _md_escape, "**{}**", "_{}_")
 
 
 def to_markdown(table: Table) -> str:
@@ -107,10 +111,7 @@ def latex_escape(text: str) -> str:
 
 
 def _latex_cell(cell: Cell) -> str:
-    text = latex_escape(cell.text)
-    if cell.mark == "best":
-        return rf"\textbf{{{text}}}"
-    return rf"\underline{{{text}}}" if cell.mark == "second" else text
+    return _styled(cell, latex_escape, r"\textbf{{{}}}", r"\underline{{{}}}")
 
 
 def to_latex(table: Table) -> str:
@@ -138,12 +139,7 @@ def to_latex(table: Table) -> str:
 
 # ---------------------------------------------------------------- HTML
 def _html_cell(cell: Cell) -> str:
-    text = html.escape(cell.text)
-    if cell.mark == "best":
-        text = f"<strong>{text}</strong>"
-    elif cell.mark == "second":
-        text = f"<u>{text}</u>"
-    return f"<td>{text}</td>"
+    return "<td>" + _styled(cell, html.escape, "<strong>{}</strong>", "<u>{}</u>") + "</td>"
 
 
 def to_html_fragment(table: Table) -> str:
@@ -202,10 +198,7 @@ def to_html_page(
 
 # ---------------------------------------------------------------- rich (terminal)
 def _rich_cell(cell: Cell) -> str:
-    text = escape(cell.text)
-    if cell.mark == "best":
-        return f"[bold]{text}[/bold]"
-    return f"[underline]{text}[/underline]" if cell.mark == "second" else text
+    return _styled(cell, escape, "[bold]{}[/bold]", "[underline]{}[/underline]")
 
 
 def to_rich(table: Table) -> RichTable:
@@ -227,11 +220,14 @@ def to_rich(table: Table) -> RichTable:
     return out
 
 
-RENDERERS = {"md": to_markdown, "csv": to_csv, "latex": to_latex}
+RENDERERS: dict[str, Callable[[Table], str]] = {
+    "md": to_markdown,
+    "csv": to_csv,
+    "latex": to_latex,
+    "html": lambda table: to_html_page(table.title, [table]),
+}
 
 
 def render(table: Table, fmt: str) -> str:
     """The file content of `table` in `fmt` (md, csv, latex or html)."""
-    if fmt == "html":
-        return to_html_page(table.title, [table])
     return RENDERERS[fmt](table)
