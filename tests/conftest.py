@@ -5,10 +5,13 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from benchsuite import cli
+from benchsuite.experiment import build_experiment, expand
+from benchsuite.results import RunSpec
 
 TINY = [
     "--steps",
@@ -59,3 +62,9 @@ def bench(capsys, monkeypatch):
 
 def run_dir(out: Path, env: str, algo: str, seed: int = 0, experiment: str = "default") -> Path:
     return out / experiment / env / algo / f"seed-{seed}"
+
+
+def one_spec(out: Path, **fields: Any) -> RunSpec:
+    """The single run of an experiment of ``fields`` (CLI-style field values) under ``out``."""
+    (spec,) = expand(build_experiment({}, {"out": str(out), **fields}))
+    return spec

@@ -8,9 +8,8 @@ from pathlib import Path
 import pytest
 
 from benchsuite import harness
-from benchsuite.experiment import build_experiment, expand
 from benchsuite.results import read_jsonl
-from tests.conftest import run_dir
+from tests.conftest import one_spec, run_dir
 
 ENSEMBLE_KEYS = {
     "active_actors", "actor_interactions", "actor_updates", "active_mask",
@@ -23,14 +22,11 @@ PRUNE_KEYS = {
 
 
 def _spec(out: Path, steps: int = 300):
-    exp = build_experiment({}, dict(
-        algo=["aeap"], env=["Pendulum-v1"], steps=steps, eval_every=150, eval_episodes=2,
-        out=str(out),
+    return one_spec(
+        out, algo=["aeap"], env=["Pendulum-v1"], steps=steps, eval_every=150, eval_episodes=2,
         set={"learning_starts": 100, "net_arch": [32, 32], "batch_size": 32, "kappa": 100,
              "buffer_size": 10_000},
-    ))
-    (spec,) = expand(exp)
-    return spec
+    )
 
 
 @pytest.mark.slow  # the CLI's child process runs a single run on 2 torch threads

@@ -7,25 +7,20 @@ from pathlib import Path
 import pytest
 
 from benchsuite import harness
-from benchsuite.experiment import build_experiment, expand
 from benchsuite.results import read_jsonl
+from tests.conftest import one_spec
 
 
 def _spec(out: Path, algo: str):
-    exp = build_experiment(
-        {},
-        dict(
-            algo=[algo],
-            env=["Pendulum-v1"],
-            steps=300,
-            eval_every=150,
-            eval_episodes=2,
-            out=str(out),
-            set={"learning_starts": 100, "net_arch": [32, 32], "batch_size": 32},
-        ),
+    return one_spec(
+        out,
+        algo=[algo],
+        env=["Pendulum-v1"],
+        steps=300,
+        eval_every=150,
+        eval_episodes=2,
+        set={"learning_starts": 100, "net_arch": [32, 32], "batch_size": 32},
     )
-    (spec,) = expand(exp)
-    return spec
 
 
 @pytest.mark.parametrize("algo", ["td3", "sac"])

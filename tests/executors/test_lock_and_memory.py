@@ -8,9 +8,9 @@ import time
 
 from benchsuite import harness
 from benchsuite.executors.local import threads_per_run
-from benchsuite.experiment import build_experiment, expand
 from benchsuite.lock import RunLock, is_locked
 from benchsuite.memory import memory_warning, replay_buffer_bytes
+from tests.conftest import one_spec
 
 
 def _spec(out, **fields):
@@ -20,11 +20,9 @@ def _spec(out, **fields):
         steps=200,
         eval_every=100,
         eval_episodes=1,
-        out=str(out),
         set={"learning_starts": 50, "net_arch": [16]},
     )
-    (spec,) = expand(build_experiment({}, {**base, **fields}))
-    return spec
+    return one_spec(out, **{**base, **fields})
 
 
 def test_a_locked_run_is_not_touched(tmp_path):

@@ -5,30 +5,25 @@ from __future__ import annotations
 import pytest
 
 from benchsuite import harness
-from benchsuite.experiment import build_experiment, expand
 from benchsuite.results import read_jsonl
 from benchsuite.stopping import request_stop
+from tests.conftest import one_spec
 
 pytestmark = pytest.mark.slow
 
 
 def _spec(out, algo):
-    exp = build_experiment(
-        {},
-        dict(
-            algo=[algo],
-            env=["Hopper-v5"],
-            steps=3000,
-            eval_every=1000,
-            eval_episodes=1,
-            checkpoint_every=1000,
-            out=str(out),
-            set={"learning_starts": 200, "net_arch": [16], "batch_size": 16},
-            env_options={"diversity_exploration": True, "diversity_pca": True},
-        ),
+    return one_spec(
+        out,
+        algo=[algo],
+        env=["Hopper-v5"],
+        steps=3000,
+        eval_every=1000,
+        eval_episodes=1,
+        checkpoint_every=1000,
+        set={"learning_starts": 200, "net_arch": [16], "batch_size": 16},
+        env_options={"diversity_exploration": True, "diversity_pca": True},
     )
-    (spec,) = expand(exp)
-    return spec
 
 
 def _diversity(spec) -> list:
