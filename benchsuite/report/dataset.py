@@ -55,6 +55,8 @@ class Dataset:
     cells: dict[tuple[str, str], list[Run]]
     finals: dict[Path, float]
     rule: FinalRule
+    task_families: dict[str, str]  # task -> family id (of its first run)
+    goal_tasks: set[str]  # tasks scored by success rate
 
     def cell(self, task: str, method: str) -> list[Run]:
         """Runs of `method` on `task`, sorted by seed; empty if none."""
@@ -71,12 +73,12 @@ class Dataset:
 
     def family(self, task: str) -> str:
         """The family title of a task, e.g. "MuJoCo"."""
-        family = next(r.env_info.family for r in self.runs if r.env == task)
+        family = self.task_families[task]
         return FAMILY_TITLES.get(family, family)
 
     def is_goal(self, task: str) -> bool:
         """Whether the task is scored by success rate."""
-        return any(r.env_info.goal_conditioned for r in self.runs if r.env == task)
+        return task in self.goal_tasks
 
 
 def method_label(run: Run, many_experiments: bool) -> str:
@@ -100,14 +102,14 @@ def run_final(run: Run, rule: FinalRule) -> float:
     return float(value) if isinstance(value, int | float) else float("nan")
 
 
-def _task_order(runs: list[Run]) -> list[str]:
+def _task_order(task_families: dict[str, str]) -> list[str]:
     families = list(FAMILY_TITLES)
 
     def key(env: str) -> tuple[int, str]:
-        family = next(r.env_info.family for r in runs if r.env == env)
+        family = task_families[env]
         return (families.index(family) if family in families else len(families), env)
 
-    return sorted({r.env for r in runs}, key=key)
+    return sorted(task_families, key=key)
 
 
 def build_dataset(runs: list[Run], rule: FinalRule) -> Dataset:
@@ -118,11 +120,16 @@ def build_dataset(runs: list[Run], rule: FinalRule) -> Dataset:
         cells[(run.env, method_label(run, many))].append(run)
     for cell in cells.values():
         cell.sort(key=lambda r: r.seed)
+    task_families: dict[str, str] = {}
+    for run in runs:
+        task_families.setdefault(run.env, run.env_info.family)
     return Dataset(
         runs=runs,
-        tasks=_task_order(runs),
+        tasks=_task_order(task_families),
         methods=sorted({m for _, m in cells}),
         cells=dict(cells),
         finals={r.path: run_final(r, rule) for r in runs},
         rule=rule,
+        task_families=task_families,
+        goal_tasks={r.env for r in runs if r.env_info.goal_conditioned},
     )
