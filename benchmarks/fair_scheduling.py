@@ -23,11 +23,10 @@ import os
 import statistics
 import tempfile
 import time
-from pathlib import Path
 
 from benchsuite.executors.local import LocalExecutor
 from benchsuite.experiment import build_experiment, expand
-from benchsuite.results import RunSpec, read_json
+from benchsuite.results import RunSpec, RunState
 
 ALGOS = ("td3", "sac")
 CONFIGS = {"grouped": {"fair": False, "pin": False}, "fair": {"fair": True, "pin": True}}
@@ -55,15 +54,14 @@ def run_config(name: str, seeds: int, steps: int, net: list[int]) -> dict[str, d
     with tempfile.TemporaryDirectory() as out:
         specs = grid(out, seeds, steps, net)
         outcome = LocalExecutor(2, **CONFIGS[name]).run(specs)
-        assert len(outcome.by_status("done")) == len(specs), outcome.summaries
-        summaries = {s.run_id: read_json(Path(s.run_dir) / "summary.json") or {} for s in specs}
+        assert len(outcome.by_state(RunState.DONE)) == len(specs), outcome.summaries
     found: dict[str, dict] = {}
     for algo in ALGOS:
-        runs = [summaries[s.run_id] for s in specs if s.algo == algo]
+        runs = [outcome.summaries[s.run_id] for s in specs if s.algo == algo]
         found[algo] = {
-            "sps": [r["steps_done"] / r["time_train_s"] for r in runs],
-            "share": statistics.mean(r["cpu_share_mean"] for r in runs),
-            "crowd": statistics.mean(r["co_runners_mean"] for r in runs),
+            "sps": [r.steps_done / r.time_train_s for r in runs],
+            "share": statistics.mean(r.cpu_share_mean for r in runs),
+            "crowd": statistics.mean(r.co_runners_mean for r in runs),
         }
     return found
 

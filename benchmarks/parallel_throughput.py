@@ -18,6 +18,7 @@ import time
 
 from benchsuite.executors.local import LocalExecutor, threads_per_run
 from benchsuite.experiment import build_experiment, expand
+from benchsuite.results import RunState
 
 NET = [256, 256]
 """Hidden sizes of actor and critics (``--net``)."""
@@ -46,7 +47,7 @@ def throughput(workers: int, threads: int, runs: int, steps: int) -> float:
         start = time.perf_counter()
         outcome = LocalExecutor(workers, threads=threads).run(specs)
         elapsed = time.perf_counter() - start
-    assert len(outcome.by_status("done")) == runs, outcome.summaries
+    assert len(outcome.by_state(RunState.DONE)) == runs, outcome.summaries
     return runs * steps / elapsed
 
 

@@ -24,6 +24,7 @@ from rich.console import Console
 
 from benchsuite.report import report_command
 from benchsuite.report.synthetic import RunSpec, write_runs
+from benchsuite.results import RunState
 
 ALGOS = {"td3": 1, "sac": 1, "simba": 1, "gamid": 5, "aeap": 5}  # name -> actors
 TASKS = [
@@ -37,6 +38,11 @@ TASKS = [
 SEEDS = 10
 EVALS = 100
 REPEATS = 3
+
+
+def _status(n: int) -> RunState | None:
+    """Run n's summary: one in 50 failed, one in 50 without a summary, the others done."""
+    return RunState.FAILED if n % 50 == 7 else None if n % 50 == 13 else RunState.DONE
 
 
 def specs() -> list[RunSpec]:
@@ -57,7 +63,7 @@ def specs() -> list[RunSpec]:
                         level=1000.0 * (1 + a),
                         n_actors=actors,
                         bandit_actions=family == "bandit" and actors > 1,
-                        summary="failed" if n % 50 == 7 else None if n % 50 == 13 else "done",
+                        summary=_status(n),
                     )
                 )
     return out

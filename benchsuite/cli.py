@@ -142,18 +142,17 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
     from benchsuite.executors.base import fair_order
     from benchsuite.memory import memory_warning
     from benchsuite.progress import ProgressView
-    from benchsuite.results import LOG_FILE
+    from benchsuite.results import LOG_FILE, TO_RUN, RunState
 
     planned = ledger.plan(specs)
     todo = [
         p.spec
         for p in planned
-        if p.state in (ledger.NEW, ledger.INTERRUPTED)
-        or (p.state == ledger.FAILED and retry_failed)
+        if p.state in TO_RUN or (p.state is RunState.FAILED and retry_failed)
     ]
-    done = sum(p.state == ledger.DONE for p in planned)
-    failed_skipped = sum(p.state == ledger.FAILED and not retry_failed for p in planned)
-    resumed = sum(p.state == ledger.INTERRUPTED for p in planned)
+    done = sum(p.state is RunState.DONE for p in planned)
+    failed_skipped = sum(p.state is RunState.FAILED and not retry_failed for p in planned)
+    resumed = sum(p.state is RunState.INTERRUPTED for p in planned)
     console.print(
         f"{len(specs)} runs: {len(todo)} to run ({resumed} resuming), {done} already done"
         + (f", {failed_skipped} failed before (use --retry-failed)" if failed_skipped else "")
@@ -171,23 +170,22 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
         finally:
             for path in queues:
                 path.unlink(missing_ok=True)
-    for spec in outcome.by_status("failed"):
-        f = outcome.summaries[spec.run_id].get("failure") or {}
-        message = escape(f"{spec.label}: {f.get('kind')}: {f.get('message')}")
+    for spec in outcome.by_state(RunState.FAILED):
+        message = escape(f"{spec.label}: {outcome.summaries[spec.run_id].failure}")
         err_console.print(
             f"[red]failed[/red] {message} (see {spec.run_dir / LOG_FILE})", highlight=False
         )
     for spec in outcome.specs.values():
-        for note in outcome.summaries[spec.run_id].get("notes") or []:
+        for note in outcome.summaries[spec.run_id].notes:
             err_console.print(f"[yellow]{escape(spec.label)}:[/yellow] {escape(note)}")
-    for spec in outcome.by_status("locked"):
+    for spec in outcome.locked:
         err_console.print(f"skipped {spec.label}: another process is running it")
-    n_failed = len(outcome.by_status("failed"))
-    n_interrupted = len(outcome.by_status("interrupted"))
-    n_not_started = len(outcome.by_status("not started"))
+    n_failed = len(outcome.by_state(RunState.FAILED))
+    n_interrupted = len(outcome.by_state(RunState.INTERRUPTED))
+    n_not_started = len(outcome.not_started)
     n_stopped = n_interrupted + n_not_started
     console.print(
-        f"{len(outcome.by_status('done'))} of {len(todo)} runs finished"
+        f"{len(outcome.by_state(RunState.DONE))} of {len(todo)} runs finished"
         + (f", {n_failed} failed" if n_failed else "")
         + (f", {n_interrupted} interrupted" if n_interrupted else "")
         + (f", {n_not_started} not started" if n_not_started else "")
@@ -206,6 +204,7 @@ def status(
     progress bars and ETAs, and the runs queued by a live ``bench run``."""
     from benchsuite import eta
     from benchsuite.progress import grid_line
+    from benchsuite.results import RunState
     from benchsuite.status import collect, counts
 
     if not results.exists():
@@ -220,17 +219,18 @@ def status(
     for column in ("run", "state", "progress", "steps", "ETA", "cause"):
         table.add_column(column)
     for s, p in zip(states, progress, strict=True):
-        left = eta.format_duration(eta.seconds_left(p, known)) if s.state == "running" else ""
+        running = s.state is RunState.RUNNING
+        left = eta.format_duration(eta.seconds_left(p, known)) if running else ""
         bar = Text(eta.text_bar(s.step / s.steps if s.steps else 0.0, width=10))
-        table.add_row(s.label, s.state, bar, f"{s.step:,}/{s.steps:,}", left, s.cause)
+        table.add_row(s.label, s.state.value, bar, f"{s.step:,}/{s.steps:,}", left, s.cause)
     listed = {s.run_dir.resolve() for s in states}
     for queue in queues:
         ends = eta.finish_times(queue.progress, queue.workers)
         for p, folder, end in zip(queue.progress, queue.dirs, ends, strict=True):
-            if p.state == "queued" and folder.resolve() not in listed:
+            if p.state is RunState.QUEUED and folder.resolve() not in listed:
                 bar = Text(eta.text_bar(p.fraction, width=10))
                 steps, left = f"{p.step:,}/{p.steps:,}", eta.format_duration(end)
-                table.add_row(p.label, "queued", bar, steps, left)
+                table.add_row(p.label, RunState.QUEUED.value, bar, steps, left)
     console.print(table)
     console.print(", ".join(f"{n} {state}" for state, n in counts(states).items()))
     for queue in queues:

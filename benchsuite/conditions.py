@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import psutil
 
-from benchsuite.results import STATUS_FILE, find_run_dirs, read_json
+from benchsuite.results import LiveStatus, RunState, find_run_dirs, peek_status
 
 
 def load_average() -> float | None:
@@ -39,18 +39,19 @@ def load_average() -> float | None:
         return None
 
 
-def is_co_runner(status: Mapping[str, Any] | None, host: str, own_pid: int) -> bool:
-    """Whether a run's ``status.json`` content shows it running on ``host`` by a live process
-    other than ``own_pid``."""
-    if not status or status.get("state") != "running" or status.get("host") != host:
+def is_co_runner(status: LiveStatus | None, host: str, own_pid: int) -> bool:
+    """Whether a run's ``status.json`` shows it running on ``host`` by a live process other
+    than ``own_pid``."""
+    if status is None or status.state is not RunState.RUNNING or status.host != host:
         return False
-    pid = status.get("pid")
-    return isinstance(pid, int) and pid != own_pid and psutil.pid_exists(pid)
+    pid = status.pid
+    return pid is not None and pid != own_pid and psutil.pid_exists(pid)
 
 
 def count_co_runners(run_dirs: Iterable[Path], host: str, own_pid: int) -> int:
-    """How many of ``run_dirs`` are running on ``host`` right now (by a process not ours)."""
-    return sum(is_co_runner(read_json(d / STATUS_FILE), host, own_pid) for d in run_dirs)
+    """How many of ``run_dirs`` are running on ``host`` right now (by a process not ours; a
+    malformed status file counts as not running: counting must never stop a run)."""
+    return sum(is_co_runner(peek_status(d), host, own_pid) for d in run_dirs)
 
 
 def _mean(values: Sequence[float]) -> float | None:

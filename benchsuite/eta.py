@@ -19,16 +19,23 @@ import socket
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import psutil
 
-from benchsuite.results import STATUS_FILE, RunSpec, read_config, read_json, write_json
+from benchsuite.results import (
+    ENDED,
+    LiveStatus,
+    RunSpec,
+    RunState,
+    peek_status,
+    read_config,
+    read_json,
+    read_status,
+    write_json,
+)
 
 QUEUE_FILE = "queue.json"
-FINISHED = ("done", "failed", "interrupted")
-"""States of a run that will not advance in this grid (interrupted: stopped by the user)."""
 
 
 @dataclass(frozen=True)
@@ -38,8 +45,9 @@ class RunProgress:
     label: str
     group: tuple[str, str]
     """(env, algo): runs of a group are expected to run at the same rate."""
-    state: str
-    """queued, running, done, failed or interrupted."""
+    state: RunState
+    """Queued, running, or one of :data:`~benchsuite.results.ENDED` (it will not advance in
+    this grid)."""
     step: int
     steps: int
     rate_sps: float | None = None
@@ -51,18 +59,20 @@ class RunProgress:
 
 
 def progress_of(spec: RunSpec, since: float) -> RunProgress:
-    """A run's progress from its ``status.json`` in a grid started at ``since`` (epoch s)."""
-    status = read_json(spec.run_dir / STATUS_FILE)
+    """A run's progress from its ``status.json`` in a grid started at ``since`` (epoch s);
+    the live view's reader, so a malformed status file counts as none."""
+    status = peek_status(spec.run_dir)
     return from_status(spec.label, (spec.env_id, spec.algo), spec.steps, status, since)
 
 
 def run_progress(run_dir: Path) -> RunProgress:
     """The progress of the run in ``run_dir`` from its ``config.yaml`` and ``status.json``
-    (for ``bench status``: its state is as the status says, however old)."""
+    (for ``bench status``: its state is as the status says, however old; ResultsFileError
+    on a malformed file)."""
     config = read_config(run_dir) or {}
     label = "/".join(str(config.get(k)) for k in ("experiment", "env", "algo"))
     group = (str(config.get("env")), str(config.get("algo")))
-    status = read_json(run_dir / STATUS_FILE)
+    status = read_status(run_dir)
     return from_status(
         f"{label}/seed-{config.get('seed')}",
         group,
@@ -73,19 +83,18 @@ def run_progress(run_dir: Path) -> RunProgress:
 
 
 def from_status(
-    label: str, group: tuple[str, str], steps: int, status: dict[str, Any] | None, since: float
+    label: str, group: tuple[str, str], steps: int, status: LiveStatus | None, since: float
 ) -> RunProgress:
-    """Progress from ``status.json`` content; a status older than ``since`` (left by an
-    earlier call, e.g. an interrupted run waiting to resume) counts as queued."""
-    status = status or {}
-    rate = status.get("rate_sps")
-    if not isinstance(rate, int | float) or rate <= 0:
-        rate = status.get("sps")
-    rate = float(rate) if isinstance(rate, int | float) and rate > 0 else None
-    updated = status.get("updated")
-    fresh = isinstance(updated, int | float) and updated >= since
-    state = str(status.get("state", "queued")) if fresh else "queued"
-    return RunProgress(label, group, state, int(status.get("step") or 0), steps, rate)
+    """Progress from a run's ``status.json`` (None: it has none); a status older than
+    ``since`` (left by an earlier call, e.g. an interrupted run waiting to resume) counts as
+    queued."""
+    if status is None:
+        return RunProgress(label, group, RunState.QUEUED, 0, steps)
+    rates = [r for r in (status.rate_sps, status.sps) if r is not None and r > 0]
+    rate = float(rates[0]) if rates else None
+    fresh = status.updated is not None and status.updated >= since
+    state = status.state if fresh else RunState.QUEUED
+    return RunProgress(label, group, state, status.step, steps, rate)
 
 
 def estimated_rate(progress: Sequence[RunProgress], group: tuple[str, str]) -> float | None:
@@ -97,7 +106,7 @@ def estimated_rate(progress: Sequence[RunProgress], group: tuple[str, str]) -> f
 
 def seconds_left(run: RunProgress, progress: Sequence[RunProgress]) -> float | None:
     """Seconds until ``run`` has done its steps (0 if finished; None if no rate is known)."""
-    if run.state in FINISHED:
+    if run.state in ENDED:
         return 0.0
     rate = run.rate_sps or estimated_rate(progress, run.group)
     return max(0, run.steps - run.step) / rate if rate else None
@@ -128,13 +137,11 @@ def finish_times(progress: Sequence[RunProgress], workers: int) -> list[float | 
     its remaining steps at its rate if running, its place in the queue if queued; None for
     every run whose estimate needs a rate that nothing has measured yet."""
     left = [seconds_left(p, progress) for p in progress]
-    queued = [i for i, p in enumerate(progress) if p.state == "queued"]
+    queued = [i for i, p in enumerate(progress) if p.state is RunState.QUEUED]
     if None in left:
         return [None if i in queued else x for i, x in enumerate(left)]
     known = [float(x or 0.0) for x in left]
-    active = [
-        x for p, x in zip(progress, known, strict=True) if p.state not in (*FINISHED, "queued")
-    ]
+    active = [x for p, x in zip(progress, known, strict=True) if p.state is RunState.RUNNING]
     ends = queued_finish_times(active, [known[i] for i in queued], workers)
     for i, end in zip(queued, ends, strict=True):
         known[i] = end
@@ -161,8 +168,8 @@ def grid_progress(progress: Sequence[RunProgress], workers: int) -> GridProgress
     """Totals of ``progress`` (queue order) and the grid's ETA (None if a rate is missing)."""
     ends = finish_times(progress, workers)
     eta = None if None in ends else max([float(x) for x in ends if x is not None], default=0.0)
-    queued = sum(p.state == "queued" for p in progress)
-    done = sum(p.state in FINISHED for p in progress)
+    queued = sum(p.state is RunState.QUEUED for p in progress)
+    done = sum(p.state in ENDED for p in progress)
     return GridProgress(
         done=done,
         running=len(progress) - queued - done,
@@ -255,7 +262,7 @@ def read_queues(root: Path) -> list[Queue]:
                 r["label"],
                 (r["env"], r["algo"]),
                 int(r["steps"]),
-                read_json(path.parent / r["dir"] / STATUS_FILE),
+                read_status(path.parent / r["dir"]),
                 since,
             )
             for r in queue.get("runs", [])

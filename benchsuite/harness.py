@@ -35,21 +35,24 @@ from benchsuite.results import (
     LOG_FILE,
     METRICS_FILE,
     POLICY_DIR,
-    STATUS_FILE,
     SUMMARY_FILE,
+    Failure,
+    FailureKind,
     JsonlSink,
+    LiveStatus,
+    ResultsFileError,
     RunSpec,
+    RunState,
+    RunSummary,
     last_recorded_step,
     move_aside,
     prepare_run_dir,
-    read_json,
     read_jsonl,
-    write_json,
+    read_summary,
+    write_status,
+    write_summary,
 )
 from benchsuite.stopping import StopRequest
-
-DAMAGED = "checkpoint_damaged"
-"""Failure kind of a run whose checkpoints all fail verification or loading."""
 
 EVAL_SEED_OFFSET = 1_000_003
 """The evaluation env's seeds start this far from the training seed (seeded apart)."""
@@ -139,12 +142,7 @@ class Run:
         self.last_eval_at: tuple[int, float] | None = None  # (step, wall seconds) then
         self.notes: list[str] = []
         """Things the user must hear about (a fallback to an older checkpoint, ...)."""
-        # Fixed for the run; status.json repeats them at every chunk.
-        self.status_identity = {
-            "run_id": spec.run_id,
-            "pid": os.getpid(),
-            "host": socket.gethostname(),
-        }
+        self.pid, self.host = os.getpid(), socket.gethostname()
 
     # -- set-up -------------------------------------------------------------------------
     def build(self) -> None:
@@ -310,46 +308,52 @@ class Run:
         """Wall-clock seconds of the run so far: earlier attempts plus this one."""
         return self.state.time_wall_s + (time.perf_counter() - started)
 
-    def write_status(self, state: str, last: dict[str, Any] | None = None) -> None:
-        write_json(
-            self.dir / STATUS_FILE,
-            {
-                "state": state,
-                **self.status_identity,
-                "step": self.state.step,
-                "steps": self.spec.steps,
-                "sps": (last or {}).get("sps"),
-                "rate_sps": self.rate_sps,
-                "eval_return_mean": (last or {}).get("eval_return_mean"),
-                "updated": time.time(),
-            },
+    def write_status(self, state: RunState, last: dict[str, Any] | None = None) -> None:
+        """Rewrite ``status.json``: ``state``, the step, the last evaluation's figures."""
+        write_status(
+            self.dir,
+            LiveStatus(
+                state=state,
+                run_id=self.spec.run_id,
+                pid=self.pid,
+                host=self.host,
+                step=self.state.step,
+                steps=self.spec.steps,
+                sps=(last or {}).get("sps"),
+                rate_sps=self.rate_sps,
+                eval_return_mean=(last or {}).get("eval_return_mean"),
+                updated=time.time(),
+            ),
         )
 
-    def summary(self, status: str, failure: dict[str, Any] | None) -> dict[str, Any]:
+    def summary(
+        self, status: RunState, failure: Failure | None, message: str | None = None
+    ) -> RunSummary:
         evals = list(read_jsonl(self.dir / METRICS_FILE))
         returns = [e["eval_return_mean"] for e in evals if e.get("eval_return_mean") is not None]
-        out: dict[str, Any] = {
-            "run_id": self.spec.run_id,
-            "status": status,
-            "failure": failure,
-            "steps_done": max(self.state.step, last_recorded_step(self.dir)),
-            "final_eval_return_mean": returns[-1] if returns else None,
-            "best_eval_return_mean": max(returns) if returns else None,
-            "time_train_s": self.state.time_train_s,
-            "time_eval_s": self.state.time_eval_s,
-            "time_total_s": evals[-1]["time_wall_s"] if evals else None,
-            "peak_rss_mb": _peak_rss_mb(),
-            "checkpoints_written": self.state.checkpoints_written,
-            "checkpoint_bytes_written": self.state.checkpoint_bytes_written,
-            "checkpoint_time_s": self.state.checkpoint_time_s,
+        return RunSummary(
+            run_id=self.spec.run_id,
+            status=status,
+            failure=failure,
+            steps_done=max(self.state.step, last_recorded_step(self.dir)),
+            final_eval_return_mean=returns[-1] if returns else None,
+            best_eval_return_mean=max(returns) if returns else None,
+            time_train_s=self.state.time_train_s,
+            time_eval_s=self.state.time_eval_s,
+            time_total_s=evals[-1]["time_wall_s"] if evals else None,
+            peak_rss_mb=_peak_rss_mb(),
+            checkpoints_written=self.state.checkpoints_written,
+            checkpoint_bytes_written=self.state.checkpoint_bytes_written,
+            checkpoint_time_s=self.state.checkpoint_time_s,
             **conditions.summarise(evals, self.state.time_train_s, self.state.time_train_cpu_s),
-            "exclusive": self.exclusive,
-            "notes": self.notes,
-            "fingerprint": fingerprint(self.pinned_cores),
-        }
-        if self.goal:
-            out["final_eval_success_rate"] = evals[-1].get("eval_success_rate") if evals else None
-        return out
+            exclusive=self.exclusive,
+            notes=tuple(self.notes),
+            fingerprint=fingerprint(self.pinned_cores),
+            final_eval_success_rate=(
+                evals[-1].get("eval_success_rate") if self.goal and evals else None
+            ),
+            message=message,
+        )
 
 
 def execute(
@@ -358,7 +362,7 @@ def execute(
     handle_signals: bool = False,
     cores: list[int] | None = None,
     exclusive: bool = False,
-) -> dict[str, Any]:
+) -> RunSummary | None:
     """Run ``spec`` to the end (resuming from its checkpoint if one exists); return the summary.
 
     ``cores``: pin the process to these cores first (see :mod:`benchsuite.affinity`);
@@ -367,7 +371,7 @@ def execute(
     Failures are caught, classified and written to ``summary.json``; they do not propagate.
     A stop request (signal when ``handle_signals``, or a ``stop.request`` file) checkpoints
     the run and marks it interrupted. If another process holds the run's lock, nothing is
-    touched and ``{"status": "locked"}`` is returned.
+    touched and None is returned.
     """
     pinned = affinity.pin(cores)
     torch.set_num_threads(threads)
@@ -378,30 +382,42 @@ def execute(
     prepare_run_dir(spec)
     lock = RunLock(spec.run_dir)
     if not lock.acquire():
-        return {"run_id": spec.run_id, "status": "locked"}
+        return None
     with lock:
         stop = StopRequest(spec.run_dir)
         stop.clear()
         if handle_signals:
             stop.install_handlers()
-        previous = read_json(spec.run_dir / SUMMARY_FILE) or {}
-        restart_if_damaged = (previous.get("failure") or {}).get("kind") == DAMAGED
+        run = Run(spec, pinned, exclusive)
+        restart_if_damaged = _failed_with_damaged_checkpoints(run)
         (spec.run_dir / SUMMARY_FILE).unlink(missing_ok=True)
-        return _execute_locked(Run(spec, pinned, exclusive), threads, stop, restart_if_damaged)
+        return _execute_locked(run, threads, stop, restart_if_damaged)
+
+
+def _failed_with_damaged_checkpoints(run: Run) -> bool:
+    """Whether the run's previous attempt failed with every checkpoint damaged (a retry then
+    restarts it from step 0). An unreadable old summary says nothing: noted, and replaced."""
+    try:
+        previous = read_summary(run.dir)
+    except ResultsFileError as exc:
+        run.note(f"{exc}; replaced by this attempt's summary")
+        return False
+    failure = previous.failure if previous is not None else None
+    return failure is not None and failure.kind is FailureKind.CHECKPOINT_DAMAGED
 
 
 def _execute_locked(
     run: Run, threads: int, stop: StopRequest, restart_if_damaged: bool = False
-) -> dict[str, Any]:
+) -> RunSummary:
     spec = run.spec
     started = time.perf_counter()
-    failure: dict[str, Any] | None = None
+    failure: Failure | None = None
     record: dict[str, Any] | None = None
     interrupted = False
     try:
         run.build()
         run.resume_if_possible(restart_if_damaged)
-        run.write_status("running")
+        run.write_status(RunState.RUNNING)
         run.log.info(
             "start %s (run %s), threads=%d, pinned to %s%s",
             spec.label,
@@ -429,28 +445,30 @@ def _execute_locked(
                     record["eval_return_mean"],
                     record["sps"],
                 )
-            run.write_status("running", record)
+            run.write_status(RunState.RUNNING, record)
         if run.state.step >= spec.steps:
             run.save_final_policy()
     except CheckpointWriteError as exc:
         interrupted = True
         run.note(f"{exc}; the previous checkpoint is intact: free space and rerun to resume")
     except CheckpointDamaged as exc:
-        failure = {"kind": DAMAGED, "message": f"{exc} (--retry-failed restarts from step 0)"}
+        message = f"{exc} (--retry-failed restarts from step 0)"
+        failure = Failure(FailureKind.CHECKPOINT_DAMAGED, message)
         run.log.error("checkpoint damaged: %s", exc)
     except NonFiniteLossError as exc:
-        failure = {"kind": "nonfinite", "message": str(exc)}
+        failure = Failure(FailureKind.NONFINITE, str(exc))
     except Exception as exc:  # noqa: BLE001 - one run's failure must never stop the others
-        failure = {"kind": "exception", "message": f"{type(exc).__name__}: {exc}"}
+        failure = Failure(FailureKind.EXCEPTION, f"{type(exc).__name__}: {exc}")
         run.log.error("run failed:\n%s", traceback.format_exc())
-    status = "failed" if failure else "interrupted" if interrupted else "done"
     if failure:
-        run.log.error("failed: %s", failure["message"])
-    summary = run.summary(status, failure)
-    if interrupted and run.notes:
-        summary["message"] = run.notes[-1]
-    write_json(spec.run_dir / SUMMARY_FILE, summary)
+        status = RunState.FAILED
+        run.log.error("failed: %s", failure.message)
+    else:
+        status = RunState.INTERRUPTED if interrupted else RunState.DONE
+    message = run.notes[-1] if interrupted and run.notes else None
+    summary = run.summary(status, failure, message)
+    write_summary(spec.run_dir, summary)
     run.write_status(status, record)
-    if status == "done":
+    if status is RunState.DONE:
         run.drop_training_checkpoints()
     return summary

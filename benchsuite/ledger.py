@@ -6,23 +6,22 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from benchsuite.errors import UserError
-from benchsuite.results import SUMMARY_FILE, RunSpec, read_config, read_json
-
-NEW, DONE, FAILED, INTERRUPTED = "new", "done", "failed", "interrupted"
+from benchsuite.results import RunSpec, RunState, ended_state, read_config, read_summary
 
 
 @dataclass(frozen=True)
 class PlannedRun:
     spec: RunSpec
-    state: str
+    state: RunState
     """NEW, DONE, FAILED or INTERRUPTED (started, never finished: resumable)."""
 
 
-def state_of(spec: RunSpec) -> str:
-    """The ledger state of ``spec``'s folder; UserError if it holds anything else."""
+def state_of(spec: RunSpec) -> RunState:
+    """The state of ``spec``'s folder; UserError if it holds another run or a malformed file
+    (a ResultsFileError naming it: resuming over it could lose a finished run's data)."""
     run_dir: Path = spec.run_dir
     if not run_dir.exists() or not any(run_dir.iterdir()):
-        return NEW
+        return RunState.NEW
     config = read_config(run_dir)
     if config is None or config.get("run_id") != spec.run_id:
         found = "files without config.yaml" if config is None else f"run {config.get('run_id')}"
@@ -31,12 +30,9 @@ def state_of(spec: RunSpec) -> str:
             "budget or evaluation protocol). Refusing to overwrite it: choose another "
             "--experiment or --out, or move that folder away."
         )
-    summary = read_json(run_dir / SUMMARY_FILE)
-    if summary is None:
-        return INTERRUPTED
-    return {"done": DONE, "failed": FAILED}.get(summary.get("status"), INTERRUPTED)
+    return ended_state(read_summary(run_dir))
 
 
 def plan(runs: list[RunSpec]) -> list[PlannedRun]:
-    """The ledger state of every run (raises before anything is written on a conflict)."""
+    """The state of every run (raises before anything is written on a conflict)."""
     return [PlannedRun(spec, state_of(spec)) for spec in runs]

@@ -19,7 +19,6 @@ from rich.table import Table
 from rich.text import Text
 
 from benchsuite.eta import (
-    FINISHED,
     GridProgress,
     RunProgress,
     finish_times,
@@ -28,7 +27,7 @@ from benchsuite.eta import (
     progress_of,
     text_bar,
 )
-from benchsuite.results import STATUS_FILE, RunSpec, read_json
+from benchsuite.results import ENDED, RunSpec, RunState, peek_status
 
 PLAIN_EVERY_S = 60.0
 """Seconds between progress blocks in plain-line output."""
@@ -52,7 +51,7 @@ def _number(value: object, digits: int = 0) -> str:
 
 
 def _eta(run: RunProgress, seconds: float | None) -> str:
-    return "" if run.state in FINISHED else format_duration(seconds)
+    return "" if run.state in ENDED else format_duration(seconds)
 
 
 def status_table(specs: Sequence[RunSpec], since: float = 0.0, workers: int = 1) -> Group:
@@ -63,15 +62,15 @@ def status_table(specs: Sequence[RunSpec], since: float = 0.0, workers: int = 1)
     for column in ("run", "state", "progress", "steps", "steps/s", "ETA", "last eval return"):
         table.add_column(column, justify="left" if column in ("run", "progress") else "right")
     for spec, run, end in zip(specs, progress, ends, strict=True):
-        status = read_json(spec.run_dir / STATUS_FILE) or {}
+        status = peek_status(spec.run_dir)
         table.add_row(
             spec.label,
-            run.state,
+            run.state.value,
             ProgressBar(total=max(1, run.steps), completed=run.step, width=20),
             f"{run.step:,}/{run.steps:,}",
-            _number(status.get("sps")),
+            _number(status.sps if status else None),
             _eta(run, end),
-            _number(status.get("eval_return_mean"), 2),
+            _number(status.eval_return_mean if status else None, 2),
         )
     grid = grid_progress(progress, workers)
     footer = Table.grid(padding=(0, 1))
@@ -87,7 +86,7 @@ def plain_block(progress: Sequence[RunProgress], workers: int) -> list[str]:
     """The plain-line progress report: the grid line, then one line per running run."""
     lines = [grid_line(grid_progress(progress, workers), workers)]
     for run, end in zip(progress, finish_times(progress, workers), strict=True):
-        if run.state == "running":
+        if run.state is RunState.RUNNING:
             lines.append(
                 f"  {run.label} {text_bar(run.fraction)} {run.step:,}/{run.steps:,} steps, "
                 f"{_number(run.rate_sps)} steps/s, ETA {_eta(run, end)}"
@@ -135,16 +134,17 @@ class ProgressView:
 
     def _finish_lines(self) -> None:
         for spec in self.specs:
-            status = read_json(spec.run_dir / STATUS_FILE) or {}
-            finished = status.get("state") in ("done", "failed")
-            fresh = (status.get("updated") or 0) >= self.since
-            if spec.run_id in self.reported or not finished or not fresh:
+            status = peek_status(spec.run_dir)
+            if status is None or spec.run_id in self.reported:
+                continue
+            finished = status.state in (RunState.DONE, RunState.FAILED)
+            if not finished or (status.updated or 0) < self.since:
                 continue
             self.reported.add(spec.run_id)
-            ret = status.get("eval_return_mean")
+            ret = status.eval_return_mean
             self.console.print(
-                f"{status['state']:>6}  {spec.label}  step {status.get('step')}"
-                + (f"  return {ret:.2f}" if isinstance(ret, (int, float)) else ""),
+                f"{status.state:>6}  {spec.label}  step {status.step}"
+                + (f"  return {ret:.2f}" if ret is not None else ""),
                 markup=False,
             )
 

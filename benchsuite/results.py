@@ -3,21 +3,29 @@
 ``<out>/<experiment>/<env>/<algo>/seed-<n>/`` holds ``config.yaml``, ``metrics.jsonl``,
 ``events.jsonl``, ``status.json``, ``summary.json``, ``checkpoint/`` and ``log.txt``.
 docs/results.md documents the same contract for users and other tools.
+
+The run states (:class:`RunState`) and the two records a run rewrites, ``summary.json``
+(:class:`RunSummary`) and ``status.json`` (:class:`LiveStatus`), are defined here and nowhere
+else: the harness writes them, the executors, the ledger, ``bench status``, the progress view
+and the report read them, all through the readers below.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import enum
 import hashlib
 import json
 import math
 import os
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from benchsuite.errors import UserError
 from benchsuite.lock import LOCK_FILE
 
 CONFIG_FILE = "config.yaml"
@@ -71,6 +79,311 @@ IDENTITY_KEYS = (
 )
 """What a run's id hashes: what it computes. Not the experiment name, checkpoint period or
 output folder, which change where and how it is stored, not its numbers."""
+
+
+# -- run states --------------------------------------------------------------------------------
+class RunState(str, enum.Enum):
+    """Where a run stands: the one set of run states that every module uses.
+
+    The values are the strings the files hold (``status.json: state``, ``summary.json:
+    status``); a state is a ``str``, equal to its value, so files read and write exactly as
+    before these types existed.
+    """
+
+    NEW = "new"
+    """Nothing of the run written yet (``bench run``'s plan)."""
+    QUEUED = "queued"
+    """Waiting in a live ``bench run``'s queue (the progress view, ``bench status``)."""
+    RUNNING = "running"
+    """Its process is training it (``status.json`` only; ``bench status``: it holds the lock)."""
+    DONE = "done"
+    """Trained its whole budget; ``bench run`` skips it."""
+    FAILED = "failed"
+    """Ended with a failure (``summary.json: failure``); rerun with ``--retry-failed``."""
+    INTERRUPTED = "interrupted"
+    """Stopped before its budget (a stop request, a full disk, a process that died without a
+    summary); the next ``bench run`` resumes it."""
+
+    # The plain string in f-strings and str() (an Enum would print "RunState.DONE").
+    __str__ = str.__str__
+    __format__ = str.__format__
+
+
+ENDED = frozenset({RunState.DONE, RunState.FAILED, RunState.INTERRUPTED})
+"""The states a run's process ends in: what ``summary.json: status`` may say. A run in one of
+them does not advance until another ``bench run`` takes it up."""
+STATUS_FILE_STATES = ENDED | {RunState.RUNNING}
+"""What ``status.json: state`` may say: running, then the state the run ended in."""
+TO_RUN = frozenset({RunState.NEW, RunState.INTERRUPTED})
+"""What ``bench run`` starts or resumes unasked (a failed run only with ``--retry-failed``)."""
+
+
+class FailureKind(str, enum.Enum):
+    """Why a run failed (``summary.json: failure.kind``)."""
+
+    EXCEPTION = "exception"
+    """The run raised; the traceback is in its ``log.txt``."""
+    NONFINITE = "nonfinite"
+    """A training loss became NaN or infinite."""
+    KILLED = "killed"
+    """Its process died without writing a summary (a signal, the OOM killer, a crash)."""
+    TIMEOUT = "timeout"
+    """Killed by the executor after ``--run-timeout`` seconds."""
+    CHECKPOINT_DAMAGED = "checkpoint_damaged"
+    """Every checkpoint failed verification or loading (``--retry-failed`` restarts it from 0)."""
+
+    __str__ = str.__str__
+    __format__ = str.__format__
+
+
+class ResultsFileError(UserError):
+    """A results file that exists but does not hold what the schema says (names the file).
+
+    A :class:`~benchsuite.errors.UserError`: ``bench run`` and ``bench status`` stop with the
+    message (exit status 2) rather than guess; ``bench report`` turns it into a warning.
+    """
+
+    def __init__(self, path: Path | str, problem: str) -> None:
+        super().__init__(f"{path} is malformed: {problem}")
+        self.path = Path(path)
+        self.problem = problem
+
+
+# -- parsing the records: one parser per annotation the records use --------------------------
+def _text(value: Any) -> str:
+    if not isinstance(value, str):
+        raise ValueError(f"expected a string, got {value!r}")
+    return value
+
+
+def _integer(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"expected an integer, got {value!r}")
+    return value
+
+
+def _number(value: Any) -> int | float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"expected a number, got {value!r}")
+    return value
+
+
+def _flag(value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise ValueError(f"expected true or false, got {value!r}")
+    return value
+
+
+def _mapping(value: Any) -> dict[str, Any]:
+    if not isinstance(value, Mapping):
+        raise ValueError(f"expected an object, got {value!r}")
+    return dict(value)
+
+
+def _texts(value: Any) -> tuple[str, ...]:
+    if not isinstance(value, list | tuple):
+        raise ValueError(f"expected a list of strings, got {value!r}")
+    return tuple(_text(v) for v in value)
+
+
+def _optional(parse: Callable[[Any], Any]) -> Callable[[Any], Any]:
+    return lambda value: None if value is None else parse(value)
+
+
+def _state_in(allowed: frozenset[RunState]) -> Callable[[Any], RunState]:
+    names = ", ".join(sorted(s.value for s in allowed))
+
+    def parse(value: Any) -> RunState:
+        if value not in {s.value for s in allowed}:
+            raise ValueError(f"expected one of {names}, got {value!r}")
+        return RunState(value)
+
+    return parse
+
+
+_PARSERS: dict[str, Callable[[Any], Any]] = {
+    "str": _text,
+    "str | None": _optional(_text),
+    "int": _integer,
+    "int | None": _optional(_integer),
+    "float | None": _optional(_number),
+    "bool | None": _optional(_flag),
+    "dict[str, Any] | None": _optional(_mapping),
+    "tuple[str, ...]": _texts,
+}
+"""How a field is read, by its annotation (``from __future__ import annotations`` keeps
+annotations as these strings); a field needing more names its parser in its metadata."""
+
+PARSE = "parse"
+"""Field metadata: the parser of a field that ``_PARSERS`` does not cover."""
+OMITTED_WHEN_NONE = "omitted_when_none"
+"""Field metadata: the key is left out of the file when the value is None."""
+
+
+def _from_json(cls: Any, data: Any, source: Path | str) -> Any:
+    """An instance of the record dataclass ``cls`` from parsed JSON ``data``.
+
+    Unknown keys are ignored and missing optional fields take their defaults (files written
+    before a field existed); a missing required field or a value of the wrong type raises
+    :class:`ResultsFileError` naming ``source`` and the field.
+    """
+    if not isinstance(data, Mapping):
+        raise ResultsFileError(source, f"expected a JSON object, got {type(data).__name__}")
+    values: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        if f.name not in data:
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise ResultsFileError(source, f"'{f.name}' is missing")
+            continue
+        parse = f.metadata.get(PARSE) or _PARSERS[str(f.type)]
+        try:
+            values[f.name] = parse(data[f.name])
+        except ValueError as exc:
+            raise ResultsFileError(source, f"'{f.name}': {exc}") from None
+    return cls(**values)
+
+
+def _to_json(record: Any) -> dict[str, Any]:
+    """``record``'s fields in declaration order as JSON values (states as their strings)."""
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(record):
+        value = getattr(record, f.name)
+        if value is None and f.metadata.get(OMITTED_WHEN_NONE):
+            continue
+        if isinstance(value, enum.Enum):
+            value = value.value
+        elif dataclasses.is_dataclass(value):
+            value = value.to_json()
+        out[f.name] = jsonable(value)
+    return out
+
+
+# -- summary.json -----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Failure:
+    """Why a run failed: ``summary.json: failure``."""
+
+    kind: FailureKind
+    message: str = ""
+
+    def __str__(self) -> str:
+        return f"{self.kind}: {self.message}" if self.message else str(self.kind)
+
+    def to_json(self) -> dict[str, Any]:
+        return _to_json(self)
+
+
+def _failure(value: Any) -> Failure:
+    data = _mapping(value)
+    if "kind" not in data:
+        raise ValueError(f"expected an object with a 'kind', got {value!r}")
+    try:
+        kind = FailureKind(data["kind"])
+    except ValueError:
+        known = ", ".join(k.value for k in FailureKind)
+        raise ValueError(f"kind: expected one of {known}, got {data['kind']!r}") from None
+    return Failure(kind, _text(data.get("message", "")))
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """``summary.json``: how a run ended and what it measured (docs/results.md).
+
+    The harness writes every field when its run ends. A run whose process died first gets a
+    summary from its executor (:func:`benchsuite.executors.base.record_dead_run`) that knows
+    only the first fields: its measurements are None (null). Files written before a field
+    existed read with that field None (``notes`` empty).
+    """
+
+    run_id: str
+    status: RunState = field(metadata={PARSE: _state_in(ENDED)})
+    """One of :data:`ENDED`."""
+    failure: Failure | None = field(default=None, metadata={PARSE: _optional(_failure)})
+    """None unless ``status`` is failed."""
+    steps_done: int | None = None
+    """The furthest step the run recorded."""
+    final_eval_return_mean: float | None = None
+    best_eval_return_mean: float | None = None
+    time_train_s: float | None = None
+    time_eval_s: float | None = None
+    time_total_s: float | None = None
+    """Wall-clock seconds at the last evaluation, across resumes (None without one)."""
+    peak_rss_mb: float | None = None
+    checkpoints_written: int | None = None
+    checkpoint_bytes_written: int | None = None
+    checkpoint_time_s: float | None = None
+    time_train_cpu_s: float | None = None
+    cpu_share_mean: float | None = None
+    cpu_share_std: float | None = None
+    load_avg_mean: float | None = None
+    co_runners_mean: float | None = None
+    exclusive: bool | None = None
+    """Whether the ``bench run`` that finished it was ``--exclusive`` (None: not recorded)."""
+    notes: tuple[str, ...] = ()
+    """What the user must hear about (a fallback to an older checkpoint, ...)."""
+    fingerprint: dict[str, Any] | None = None
+    """Package versions, CPU, threads, pinning, git commit (``benchsuite.fingerprint``)."""
+    final_eval_success_rate: float | None = field(
+        default=None, metadata={OMITTED_WHEN_NONE: True}
+    )
+    """Goal tasks only (left out of the file otherwise)."""
+    message: str | None = field(default=None, metadata={OMITTED_WHEN_NONE: True})
+    """Why an interrupted run stopped, or how a dead run died (left out of the file if None)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "notes", tuple(self.notes))  # a list given: kept immutable
+
+    def to_json(self) -> dict[str, Any]:
+        """The content of ``summary.json``."""
+        return _to_json(self)
+
+    @classmethod
+    def from_json(cls, data: Any, source: Path | str = SUMMARY_FILE) -> RunSummary:
+        """Read parsed ``summary.json`` content; :class:`ResultsFileError` naming ``source``
+        if it is not a summary."""
+        return _from_json(cls, data, source)
+
+
+def ended_state(summary: RunSummary | None) -> RunState:
+    """The state of a run that is not running, by its summary: what the summary says; with
+    none, interrupted (it started and never finished: resumable)."""
+    return RunState.INTERRUPTED if summary is None else summary.status
+
+
+# -- status.json ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class LiveStatus:
+    """``status.json``: where a run stands, rewritten by the harness after every chunk.
+
+    Every field but ``state`` may be missing from a file (None, ``step`` 0): readers are views
+    that show what they find.
+    """
+
+    state: RunState = field(metadata={PARSE: _state_in(STATUS_FILE_STATES)})
+    """One of :data:`STATUS_FILE_STATES`."""
+    run_id: str | None = None
+    pid: int | None = None
+    host: str | None = None
+    step: int = 0
+    steps: int | None = None
+    sps: float | None = None
+    """Training steps per second over the last interval."""
+    rate_sps: float | None = None
+    """Environment steps per wall second between the last two evaluations (training and
+    evaluation together): what ETAs extrapolate. None before the second evaluation."""
+    eval_return_mean: float | None = None
+    updated: float | None = None
+    """Unix time of the write."""
+
+    def to_json(self) -> dict[str, Any]:
+        """The content of ``status.json``."""
+        return _to_json(self)
+
+    @classmethod
+    def from_json(cls, data: Any, source: Path | str = STATUS_FILE) -> LiveStatus:
+        """Read parsed ``status.json`` content; :class:`ResultsFileError` naming ``source``
+        if it is not a status."""
+        return _from_json(cls, data, source)
 
 
 @dataclass(frozen=True)
@@ -213,18 +526,71 @@ def write_config(run_dir: Path, spec: RunSpec) -> None:
     atomic_write_text(run_dir / CONFIG_FILE, yaml.safe_dump(spec.to_config_file(), sort_keys=False))
 
 
+_YamlLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml is ~10x faster
+
+
 def read_config(run_dir: Path) -> dict[str, Any] | None:
+    """``config.yaml`` of ``run_dir`` (None if absent); ResultsFileError if it is not YAML
+    or not a mapping."""
     path = run_dir / CONFIG_FILE
-    if not path.exists():
+    try:
+        config = yaml.load(path.read_text(), Loader=_YamlLoader)
+    except FileNotFoundError:
         return None
-    return yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ResultsFileError(path, f"not YAML ({exc})") from None
+    if not isinstance(config, dict):
+        raise ResultsFileError(path, f"not a mapping (a {type(config).__name__})")
+    return config
 
 
 def read_json(path: Path) -> dict[str, Any] | None:
+    """A JSON file's content, None if it is absent or not JSON (for ``queue.json``)."""
     try:
         return json.loads(path.read_text())
     except (FileNotFoundError, json.JSONDecodeError):
         return None
+
+
+def _read_record(path: Path, record: Any) -> Any:
+    """``record.from_json`` of the JSON file at ``path``: None if absent, ResultsFileError
+    if it is not JSON or not such a record."""
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        return None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ResultsFileError(path, f"not JSON ({exc})") from None
+    return record.from_json(data, path)
+
+
+def read_summary(run_dir: Path) -> RunSummary | None:
+    """The run's ``summary.json`` (None if it has none); ResultsFileError if malformed."""
+    return _read_record(run_dir / SUMMARY_FILE, RunSummary)
+
+
+def write_summary(run_dir: Path, summary: RunSummary) -> None:
+    write_json(run_dir / SUMMARY_FILE, summary.to_json())
+
+
+def read_status(run_dir: Path) -> LiveStatus | None:
+    """The run's ``status.json`` (None if it has none); ResultsFileError if malformed."""
+    return _read_record(run_dir / STATUS_FILE, LiveStatus)
+
+
+def peek_status(run_dir: Path) -> LiveStatus | None:
+    """The run's ``status.json`` for views that must not stop what they watch (the live
+    progress view, co-runner counting inside a run): a malformed file counts as none."""
+    try:
+        return read_status(run_dir)
+    except ResultsFileError:
+        return None
+
+
+def write_status(run_dir: Path, status: LiveStatus) -> None:
+    write_json(run_dir / STATUS_FILE, status.to_json())
 
 
 class JsonlSink:
@@ -247,15 +613,29 @@ class JsonlSink:
         atomic_write_text(self.path, "".join(json.dumps(r) + "\n" for r in records))
 
 
-def read_jsonl(path: Path) -> Iterator[dict[str, Any]]:
-    """Complete records of a JSON-lines file; a torn (crash-truncated) last line is skipped."""
+def read_jsonl(path: Path, problems: list[str] | None = None) -> Iterator[dict[str, Any]]:
+    """The records (JSON objects, one a line) of a JSON-lines file, in order; none if the
+    file is absent.
+
+    A torn last line (a crash mid-write leaves it without its newline) is skipped, and so is
+    a complete line that is not a JSON object (blank lines quietly); each skip is described
+    in ``problems`` when a list is given (``bench report`` shows them as warnings).
+    """
     if not path.exists():
         return
     with open(path) as fh:
-        for line in fh:
+        for number, line in enumerate(fh, start=1):
             if not line.endswith("\n"):
+                if problems is not None:
+                    problems.append(f"{path}: truncated last line skipped")
                 return
+            if not line.strip():
+                continue
             try:
-                yield json.loads(line)
+                record = json.loads(line)
             except json.JSONDecodeError:
-                return
+                record = None
+            if isinstance(record, dict):
+                yield record
+            elif problems is not None:
+                problems.append(f"{path}: bad line {number} skipped")

@@ -8,55 +8,61 @@ from pathlib import Path
 
 from benchsuite.lock import is_locked
 from benchsuite.results import (
-    STATUS_FILE,
-    SUMMARY_FILE,
+    RunState,
+    ended_state,
     find_run_dirs,
     last_recorded_step,
     read_config,
-    read_json,
+    read_status,
+    read_summary,
 )
 
-STATES = ("done", "running", "interrupted", "failed")
+COUNTED = (RunState.DONE, RunState.RUNNING, RunState.INTERRUPTED, RunState.FAILED)
+"""The states ``bench status`` counts, in the order it prints them."""
 
 
 @dataclass(frozen=True)
-class RunState:
+class StatusRow:
+    """One run as ``bench status`` lists it."""
+
     run_dir: Path
     label: str
-    state: str
+    state: RunState
     step: int
     steps: int
     cause: str = ""
 
 
-def run_state(run_dir: Path) -> RunState:
+def run_state(run_dir: Path) -> StatusRow:
+    """Where the run in ``run_dir`` stands: running if a process holds its lock, else what
+    its summary says (interrupted without one); ResultsFileError on a malformed file."""
     config = read_config(run_dir) or {}
-    summary = read_json(run_dir / SUMMARY_FILE)
-    status = read_json(run_dir / STATUS_FILE) or {}
+    summary = read_summary(run_dir)
+    status = read_status(run_dir)
     label = "/".join(
         [str(config.get(k)) for k in ("experiment", "env", "algo")] + [f"seed-{config.get('seed')}"]
     )
-    step, steps = int(status.get("step") or 0), int(config.get("steps") or 0)
+    step, steps = status.step if status else 0, int(config.get("steps") or 0)
     if is_locked(run_dir):
-        return RunState(run_dir, label, "running", step, steps)
+        return StatusRow(run_dir, label, RunState.RUNNING, step, steps)
     # A run that stopped: the furthest step it recorded (a failed resume leaves status.json
     # at the step it failed to resume to; a process that died early leaves none).
-    step = max(step, last_recorded_step(run_dir), int((summary or {}).get("steps_done") or 0))
+    recorded = summary.steps_done if summary and summary.steps_done else 0
+    step = max(step, last_recorded_step(run_dir), recorded)
+    state = ended_state(summary)
     if summary is None:
-        return RunState(run_dir, label, "interrupted", step, steps, "no summary (process died)")
-    if summary.get("status") == "done":
-        return RunState(run_dir, label, "done", int(summary.get("steps_done") or step), steps)
-    if summary.get("status") == "failed":
-        failure = summary.get("failure") or {}
-        cause = f"{failure.get('kind')}: {failure.get('message')}"
-        return RunState(run_dir, label, "failed", step, steps, cause)
-    return RunState(run_dir, label, "interrupted", step, steps, summary.get("message", ""))
+        return StatusRow(run_dir, label, state, step, steps, "no summary (process died)")
+    if state is RunState.DONE:
+        return StatusRow(run_dir, label, state, summary.steps_done or step, steps)
+    if summary.failure is not None:
+        return StatusRow(run_dir, label, state, step, steps, str(summary.failure))
+    return StatusRow(run_dir, label, state, step, steps, summary.message or "")
 
 
-def collect(root: Path) -> list[RunState]:
+def collect(root: Path) -> list[StatusRow]:
     return [run_state(d) for d in find_run_dirs(root)]
 
 
-def counts(states: list[RunState]) -> dict[str, int]:
-    found = Counter(s.state for s in states)
-    return {state: found.get(state, 0) for state in STATES}
+def counts(rows: list[StatusRow]) -> dict[RunState, int]:
+    found = Counter(row.state for row in rows)
+    return {state: found.get(state, 0) for state in COUNTED}

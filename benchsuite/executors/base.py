@@ -5,15 +5,18 @@ from __future__ import annotations
 
 from collections import defaultdict
 from dataclasses import dataclass, field
-from typing import Any
 
 from benchsuite.results import (
-    SUMMARY_FILE,
+    Failure,
+    FailureKind,
+    ResultsFileError,
     RunSpec,
+    RunState,
+    RunSummary,
     last_recorded_step,
     prepare_run_dir,
-    read_json,
-    write_json,
+    read_summary,
+    write_summary,
 )
 
 
@@ -33,51 +36,68 @@ def fair_order(specs: list[RunSpec]) -> list[RunSpec]:
     return [g[k] for k in range(depth) for g in groups.values() if k < len(g)]
 
 
-def record_dead_run(spec: RunSpec, kind: str, message: str) -> None:
+def record_dead_run(spec: RunSpec, message: str, failure: FailureKind | None) -> RunSummary:
     """Write ``summary.json`` for a run whose process died before writing one.
 
-    ``kind`` "interrupted" marks it resumable; "killed" and "timeout" mark it failed. The
-    process may have died before it made its folder (a timeout or OOM kill at start-up, a
-    crash at import): the folder and its ``config.yaml`` are made here then, so the death is
-    recorded, ``bench status`` lists it, and the grid goes on.
+    ``failure`` None marks it interrupted (resumable: it was stopped at once); a kind
+    (killed, timeout) marks it failed. Only what the executor knows is recorded: the run's
+    measurements stay null. The process may have died before it made its folder (a timeout
+    or OOM kill at start-up, a crash at import): the folder and its ``config.yaml`` are made
+    here then, so the death is recorded, ``bench status`` lists it, and the grid goes on. A
+    summary the run wrote itself is kept; an unreadable one is replaced. Returns the summary
+    the run has now.
     """
     prepare_run_dir(spec)
-    if read_json(spec.run_dir / SUMMARY_FILE) is not None:
-        return
-    status = "interrupted" if kind == "interrupted" else "failed"
-    failure = None if status == "interrupted" else {"kind": kind, "message": message}
-    write_json(
-        spec.run_dir / SUMMARY_FILE,
-        {
-            "run_id": spec.run_id,
-            "status": status,
-            "failure": failure,
-            "message": message,
-            "steps_done": last_recorded_step(spec.run_dir),
-        },
+    try:
+        written = read_summary(spec.run_dir)
+    except ResultsFileError:
+        written = None
+    if written is not None:
+        return written
+    summary = RunSummary(
+        run_id=spec.run_id,
+        status=RunState.INTERRUPTED if failure is None else RunState.FAILED,
+        failure=None if failure is None else Failure(failure, message),
+        steps_done=last_recorded_step(spec.run_dir),
+        message=message,
+    )
+    write_summary(spec.run_dir, summary)
+    return summary
+
+
+def final_summary(spec: RunSpec) -> RunSummary:
+    """The run's ``summary.json`` after its process ended. A process that ended without
+    writing a readable one is recorded as killed first (:func:`record_dead_run`)."""
+    try:
+        summary = read_summary(spec.run_dir)
+    except ResultsFileError:
+        summary = None
+    return summary or record_dead_run(
+        spec, "the run ended without writing summary.json", FailureKind.KILLED
     )
 
 
-def final_summary(spec: RunSpec) -> dict[str, Any]:
-    """The run's ``summary.json`` after its process ended (``{}`` if it wrote none)."""
-    return read_json(spec.run_dir / SUMMARY_FILE) or {}
-
-
-def should_retry(summary: dict[str, Any], attempt: int, max_retries: int, stopping: int) -> bool:
+def should_retry(summary: RunSummary, attempt: int, max_retries: int, stopping: int) -> bool:
     """A failed run is tried again, up to ``max_retries`` times, unless the grid is stopping."""
-    return summary.get("status") == "failed" and attempt < max_retries and not stopping
+    return summary.status is RunState.FAILED and attempt < max_retries and not stopping
 
 
 @dataclass
 class GridOutcome:
-    """The final summary of every run handed to an executor, by run id."""
+    """What became of every run handed to an executor: its final summary (by run id), or that
+    it was skipped (locked by another process) or never started (the grid was stopped)."""
 
-    summaries: dict[str, dict[str, Any]] = field(default_factory=dict)
+    summaries: dict[str, RunSummary] = field(default_factory=dict)
     specs: dict[str, RunSpec] = field(default_factory=dict)
+    locked: list[RunSpec] = field(default_factory=list)
+    """Runs another process was running: nothing of them was touched."""
+    not_started: list[RunSpec] = field(default_factory=list)
+    """Runs still queued when the grid was asked to stop."""
 
-    def add(self, spec: RunSpec, summary: dict[str, Any]) -> None:
+    def add(self, spec: RunSpec, summary: RunSummary) -> None:
         self.summaries[spec.run_id] = summary
         self.specs[spec.run_id] = spec
 
-    def by_status(self, status: str) -> list[RunSpec]:
-        return [self.specs[r] for r, s in self.summaries.items() if s.get("status") == status]
+    def by_state(self, state: RunState) -> list[RunSpec]:
+        """The runs whose summary says ``state``."""
+        return [self.specs[r] for r, s in self.summaries.items() if s.status is state]

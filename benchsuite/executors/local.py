@@ -28,7 +28,7 @@ from benchsuite.executors.base import (
     record_dead_run,
     should_retry,
 )
-from benchsuite.results import RunSpec
+from benchsuite.results import FailureKind, RunSpec, RunSummary
 from benchsuite.stopping import request_stop
 
 DEFAULT_THREADS = 1
@@ -45,13 +45,16 @@ def threads_per_run(workers: int, requested: int | None = None, cores: int | Non
     return min(requested or DEFAULT_THREADS, cap)
 
 
+LOCKED_EXIT = 75
+"""A run process's exit status when another process holds the run's lock (EX_TEMPFAIL)."""
+
+
 def _child(spec: RunSpec, threads: int, cores: list[int] | None, exclusive: bool) -> None:
     from benchsuite import harness
 
     # The parent forwards stop requests; a terminal Ctrl-C reaches the child directly too.
-    summary = harness.execute(spec, threads, True, cores, exclusive)
-    if summary.get("status") == "locked":
-        os._exit(75)  # EX_TEMPFAIL: another process runs it
+    if harness.execute(spec, threads, True, cores, exclusive) is None:
+        os._exit(LOCKED_EXIT)
 
 
 @dataclass
@@ -119,14 +122,16 @@ class LocalExecutor:
                     continue
                 item.proc.join()
                 del self._running[run_id]
+                if item.proc.exitcode == LOCKED_EXIT:
+                    outcome.locked.append(item.spec)
+                    continue
                 summary = self._finish(item)
                 if should_retry(summary, item.attempt, self.max_retries, self.stopping):
                     queue.append((item.spec, item.attempt + 1))
                     continue
                 outcome.add(item.spec, summary)
             if self.stopping and queue:
-                for spec, _ in queue:
-                    outcome.add(spec, {"status": "not started"})
+                outcome.not_started += [spec for spec, _ in queue]
                 queue.clear()
             on_tick()
             if self._running:
@@ -140,15 +145,14 @@ class LocalExecutor:
         if time.monotonic() - item.started > self.run_timeout_s:
             item.proc.kill()
             item.proc.join()
-            record_dead_run(item.spec, "timeout", f"exceeded --run-timeout {self.run_timeout_s}s")
+            message = f"exceeded --run-timeout {self.run_timeout_s}s"
+            record_dead_run(item.spec, message, FailureKind.TIMEOUT)
 
-    def _finish(self, item: _Running) -> dict[str, Any]:
+    def _finish(self, item: _Running) -> RunSummary:
         code = item.proc.exitcode
-        if code == 75:
-            return {"run_id": item.spec.run_id, "status": "locked"}
         if code != 0:
             if self.stopping >= 2:
-                record_dead_run(item.spec, "interrupted", "stopped at once (second Ctrl-C)")
+                record_dead_run(item.spec, "stopped at once (second Ctrl-C)", None)
             else:
-                record_dead_run(item.spec, "killed", f"process exited with code {code}")
+                record_dead_run(item.spec, f"process exited with code {code}", FailureKind.KILLED)
         return final_summary(item.spec)

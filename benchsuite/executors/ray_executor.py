@@ -23,7 +23,7 @@ from benchsuite.executors.base import (
     record_dead_run,
     should_retry,
 )
-from benchsuite.results import RunSpec
+from benchsuite.results import FailureKind, RunSpec, RunSummary
 from benchsuite.stopping import request_stop
 
 INSTALL_HINT = "The Ray executor needs Ray: pip install 'benchsuite[ray]' (or pip install ray)"
@@ -37,7 +37,7 @@ def _import_ray() -> Any:
     return ray
 
 
-def _run_task(spec: RunSpec, threads: int, exclusive: bool) -> dict[str, Any]:
+def _run_task(spec: RunSpec, threads: int, exclusive: bool) -> RunSummary | None:
     from benchsuite import harness
 
     return harness.execute(spec, threads, exclusive=exclusive)
@@ -74,8 +74,7 @@ class RayExecutor:
                     spec, attempt = queue.pop(0)
                     pending[task.remote(spec, threads, self.exclusive)] = (spec, attempt)
                 if self.stopping and queue:
-                    for spec, _ in queue:
-                        outcome.add(spec, {"status": "not started"})
+                    outcome.not_started += [spec for spec, _ in queue]
                     queue.clear()
                 if not pending:
                     break
@@ -83,6 +82,9 @@ class RayExecutor:
                 for ref in done:
                     spec, attempt = pending.pop(ref)
                     summary = self._result(ray, ref, spec)
+                    if summary is None:  # another process holds the run's lock
+                        outcome.locked.append(spec)
+                        continue
                     if should_retry(summary, attempt, self.max_retries, self.stopping):
                         queue.insert(0, (spec, attempt + 1))
                         continue
@@ -102,11 +104,13 @@ class RayExecutor:
             else:
                 ray.cancel(ref, force=True)
 
-    def _result(self, ray: Any, ref: Any, spec: RunSpec) -> dict[str, Any]:
+    def _result(self, ray: Any, ref: Any, spec: RunSpec) -> RunSummary | None:
+        """The task's summary (None: the run was locked by another process)."""
         try:
             return ray.get(ref)
         except ray.exceptions.TaskCancelledError:
-            record_dead_run(spec, "interrupted", "cancelled (second Ctrl-C)")
+            record_dead_run(spec, "cancelled (second Ctrl-C)", None)
         except ray.exceptions.RayError as exc:
-            record_dead_run(spec, "killed", f"Ray task died: {type(exc).__name__}: {exc}")
+            message = f"Ray task died: {type(exc).__name__}: {exc}"
+            record_dead_run(spec, message, FailureKind.KILLED)
         return final_summary(spec)

@@ -35,6 +35,7 @@ from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import Run
 from benchsuite.report.stats import Estimate, wilson_interval
 from benchsuite.report.tables import DASH, Cell, Row, Table, fmt_number
+from benchsuite.results import RunState
 
 LOCAL_OPTIMUM_VALUE = 0.5
 """Bandit1D-v0's local optimum (the wide bump at a = 0.3; docs/environments.md)."""
@@ -51,7 +52,7 @@ def is_bandit_run(run: Run) -> bool:
 
 
 def done_bandit_runs(runs: Sequence[Run]) -> list[Run]:
-    return [r for r in runs if r.status == "done" and is_bandit_run(r)]
+    return [r for r in runs if r.state is RunState.DONE and is_bandit_run(r)]
 
 
 def final_return(run: Run) -> float:

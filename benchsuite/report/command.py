@@ -31,6 +31,7 @@ from benchsuite.report.tables import (
     table2,
 )
 from benchsuite.report.timing import Clock
+from benchsuite.results import RunState
 
 FINAL_MODES: tuple[str, ...] = typing.get_args(FinalMode)
 CLOCKS: tuple[str, ...] = typing.get_args(Clock)
@@ -179,10 +180,12 @@ def _print_summary(
     if fmt == "md":
         for table in tables:
             console.print(to_rich(table))
-    counts = {s: sum(r.status == s for r in data.runs) for s in ("done", "failed", "unfinished")}
+    done = sum(r.state is RunState.DONE for r in data.runs)
+    failed = sum(r.state is RunState.FAILED for r in data.runs)
+    unfinished = sum(r.unfinished for r in data.runs)
     console.print(
-        f"{len(data.runs)} runs ({counts['done']} done, {counts['failed']} failed, "
-        f"{counts['unfinished']} unfinished) over {len(data.tasks)} tasks and "
+        f"{len(data.runs)} runs ({done} done, {failed} failed, "
+        f"{unfinished} unfinished) over {len(data.tasks)} tasks and "
         f"{len(data.methods)} algorithms; wrote {len(written)} report files and "
         f"{2 * len(drawn)} figure files to {escape(str(written[0].parent))}"
     )

@@ -16,6 +16,7 @@ import numpy as np
 
 from benchsuite.report.loader import Run
 from benchsuite.report.stats import FinalMode, final_score
+from benchsuite.results import RunState
 
 FAMILY_TITLES = {
     "mujoco": "MuJoCo",
@@ -62,13 +63,17 @@ class Dataset:
         """Runs of `method` on `task`, sorted by seed; empty if none."""
         return self.cells.get((task, method), [])
 
+    def done_runs(self, task: str, method: str) -> list[Run]:
+        """The done runs of a cell, sorted by seed."""
+        return [r for r in self.cell(task, method) if r.state is RunState.DONE]
+
     def final(self, run: Run) -> float:
         """The run's final score under the dataset's rule (NaN if it has none)."""
         return self.finals[run.path]
 
     def done_scores(self, task: str, method: str) -> np.ndarray:
         """Final scores of the done runs of a cell with a finite score: shape (n,)."""
-        scores = [self.final(r) for r in self.cell(task, method) if r.status == "done"]
+        scores = [self.final(r) for r in self.done_runs(task, method)]
         return np.array([s for s in scores if np.isfinite(s)], dtype=float)
 
     def family(self, task: str) -> str:
@@ -92,14 +97,13 @@ def run_final(run: Run, rule: FinalRule) -> float:
     score = final_score(run.metrics.column(run.score_key), rule.mode, rule.last_k)
     if np.isfinite(score) or run.summary is None:
         return score
-    goal = run.env_info.goal_conditioned
-    key = {
-        "last": "final_eval_success_rate" if goal else "final_eval_return_mean",
-        "best": None if goal else "best_eval_return_mean",
+    summary, goal = run.summary, run.env_info.goal_conditioned
+    value = {
+        "last": summary.final_eval_success_rate if goal else summary.final_eval_return_mean,
+        "best": None if goal else summary.best_eval_return_mean,
         "lastK": None,
     }[rule.mode]
-    value = run.summary.get(key) if key else None
-    return float(value) if isinstance(value, int | float) else float("nan")
+    return float(value) if value is not None else float("nan")
 
 
 def _task_order(task_families: dict[str, str]) -> list[str]:

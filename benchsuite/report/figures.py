@@ -182,7 +182,7 @@ def wallclock_scatter(data: Dataset, out_dir: Path, clock: Clock = "wall") -> Fi
     for ax, task in zip(axes, data.tasks, strict=True):
         unfair = []
         for method in data.methods:
-            done = [r for r in data.cell(task, method) if r.status == "done"]
+            done = data.done_runs(task, method)
             xy = np.array([(train_time(r, clock), data.final(r)) for r in done]).reshape(-1, 2)
             xy = xy[np.isfinite(xy).all(axis=1)]
             if not xy.size:
@@ -258,7 +258,7 @@ def selection_bars(data: Dataset, out_dir: Path) -> FigureFile | None:
     fig, axes = _subplots(len(tasks), "Actor selection ratios")
     for ax, task in zip(axes, tasks, strict=True):
         found = [
-            (m, mean_selection([r for r in data.cell(task, m) if r.status == "done"]))
+            (m, mean_selection(data.done_runs(task, m)))
             for m in data.methods
         ]
         found = [(m, r) for m, r in found if r is not None]

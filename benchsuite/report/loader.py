@@ -1,33 +1,35 @@
 """Discover and read run directories written by the harness, tolerating bad input.
 
 A run directory is any directory holding `config.yaml` (see the results schema in
-docs/report.md). Reading never raises on a damaged run: problems become human-readable
-warnings and the run is kept with whatever could be read, so one crashed run never
-hides the others from the report.
+docs/results.md). Files are read with :mod:`benchsuite.results`'s readers, the same the
+harness and ``bench status`` use. Reading never raises on a damaged run: problems become
+human-readable warnings and the run is kept with whatever could be read, so one crashed run
+never hides the others from the report.
 """
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
-import yaml
 
 from benchsuite.results import (
     CONDITION_KEYS,
-    CONFIG_FILE,
     GOAL_METRIC_KEYS,
     METRIC_KEYS,
     METRICS_FILE,
-    SUMMARY_FILE,
+    ResultsFileError,
+    RunState,
+    RunSummary,
+    ended_state,
     find_run_dirs,
+    read_config,
+    read_jsonl,
+    read_summary,
 )
-
-RunStatus = Literal["done", "failed", "unfinished"]
 
 # Scalar metric keys read into float arrays; any other key is ignored unless listed in
 # `_LIST_KEYS`. A key missing from a record becomes NaN at that evaluation.
@@ -39,8 +41,6 @@ _LIST_KEYS = (
     "actor_actions",
     "diversity/action_histogram",
 )
-
-_YamlLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml is ~10x faster
 
 
 @dataclass(frozen=True)
@@ -98,8 +98,10 @@ class Run:
     steps_budget: int
     env_info: EnvInfo
     metrics: Metrics
-    summary: dict[str, Any] | None
-    status: RunStatus
+    summary: RunSummary | None
+    state: RunState
+    """Done, failed, or interrupted (no readable summary: interrupted, still running or
+    killed hard), as :func:`benchsuite.results.ended_state` says."""
     failure: str | None = None
     ensemble: bool = False
     """Declared by the plugin (config.yaml ``capabilities``); runs written before that record
@@ -108,12 +110,17 @@ class Run:
     """The algorithm's resolved config as config.yaml records it (``config:``)."""
 
     @property
+    def unfinished(self) -> bool:
+        """Neither done nor failed: what the report calls an unfinished run."""
+        return self.state not in (RunState.DONE, RunState.FAILED)
+
+    @property
     def last_step(self) -> int:
         """The furthest step recorded: the last evaluation line, or the summary's count."""
         steps = self.metrics.column("step")
         recorded = int(steps[-1]) if steps.size else 0
-        done = (self.summary or {}).get("steps_done")
-        return max(recorded, int(done) if isinstance(done, int | float) else 0)
+        done = self.summary.steps_done if self.summary else None
+        return max(recorded, done or 0)
 
     @property
     def score_key(self) -> str:
@@ -151,7 +158,6 @@ def load_run(run_dir: Path, warnings: list[str]) -> Run | None:
         warnings.append(f"{run_dir}: config.yaml lacks a required key ({exc!r}); run skipped")
         return None
     summary = _read_summary(run_dir, warnings)
-    status, failure = _status(summary)
     metrics = read_metrics(run_dir / METRICS_FILE, warnings)
     return Run(
         path=run_dir,
@@ -165,8 +171,8 @@ def load_run(run_dir: Path, warnings: list[str]) -> Run | None:
         env_info=env_info,
         metrics=metrics,
         summary=summary,
-        status=status,
-        failure=failure,
+        state=ended_state(summary),
+        failure=str(summary.failure) if summary and summary.failure else None,
         ensemble=_declared_ensemble(config, metrics),
         algo_config=config["config"] if isinstance(config.get("config"), dict) else {},
     )
@@ -181,13 +187,12 @@ def _declared_ensemble(config: dict[str, Any], metrics: Metrics) -> bool:
 
 def _read_config(run_dir: Path, warnings: list[str]) -> dict[str, Any] | None:
     try:
-        config = yaml.load((run_dir / CONFIG_FILE).read_text(), Loader=_YamlLoader)
-    except (OSError, yaml.YAMLError) as exc:
-        warnings.append(f"{run_dir}: config.yaml unreadable ({exc}); run skipped")
+        config = read_config(run_dir)
+    except (OSError, ResultsFileError) as exc:
+        warnings.append(f"{exc}; run skipped")
         return None
-    if not isinstance(config, dict):
-        warnings.append(f"{run_dir}: config.yaml is not a mapping; run skipped")
-        return None
+    if config is None:
+        warnings.append(f"{run_dir}: config.yaml vanished while reading; run skipped")
     return config
 
 
@@ -212,59 +217,26 @@ def _bounds(info: dict[str, Any]) -> tuple[float, float] | None:
     return float(min(low)), float(max(high))
 
 
-def _read_summary(run_dir: Path, warnings: list[str]) -> dict[str, Any] | None:
-    path = run_dir / SUMMARY_FILE
-    if not path.is_file():
-        warnings.append(f"{run_dir}: no summary.json; counted as unfinished")
-        return None
+def _read_summary(run_dir: Path, warnings: list[str]) -> RunSummary | None:
     try:
-        summary = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        warnings.append(f"{run_dir}: summary.json unreadable ({exc}); counted as unfinished")
+        summary = read_summary(run_dir)
+    except (OSError, ResultsFileError) as exc:
+        warnings.append(f"{exc}; counted as unfinished")
         return None
-    return summary if isinstance(summary, dict) else None
-
-
-def _status(summary: dict[str, Any] | None) -> tuple[RunStatus, str | None]:
-    """Map summary.json to the report's three statuses and a failure description."""
     if summary is None:
-        return "unfinished", None
-    if summary.get("status") == "done":
-        return "done", None
-    if summary.get("status") == "failed":
-        failure = summary.get("failure") or {}
-        kind = failure.get("kind", "unknown") if isinstance(failure, dict) else "unknown"
-        message = failure.get("message", "") if isinstance(failure, dict) else ""
-        return "failed", f"{kind}: {message}".rstrip(": ")
-    return "unfinished", None
-
-
-def _read_jsonl(path: Path, warnings: list[str]) -> list[dict[str, Any]]:
-    """Parse a JSON-lines file; a bad last line (crash mid-write) is skipped with a warning."""
-    try:
-        lines = path.read_text().splitlines()
-    except OSError:
-        return []
-    records: list[dict[str, Any]] = []
-    for number, line in enumerate(lines, start=1):
-        if not line.strip():
-            continue
-        try:
-            record = json.loads(line)
-        except json.JSONDecodeError:
-            where = "truncated last line" if number == len(lines) else f"bad line {number}"
-            warnings.append(f"{path}: {where} skipped")
-            continue
-        if isinstance(record, dict):
-            records.append(record)
-    return records
+        warnings.append(f"{run_dir}: no summary.json; counted as unfinished")
+    return summary
 
 
 def read_metrics(path: Path, warnings: list[str]) -> Metrics:
     """Read `metrics.jsonl` into columns; records without a numeric `step` are dropped."""
     if not path.is_file():
         warnings.append(f"{path.parent}: no metrics.jsonl; run has no evaluations")
-    records = [r for r in _read_jsonl(path, warnings) if _is_number(r.get("step"))]
+    try:
+        records = [r for r in read_jsonl(path, warnings) if _is_number(r.get("step"))]
+    except OSError as exc:
+        warnings.append(f"{path}: unreadable ({exc})")
+        records = []
     records.sort(key=lambda r: r["step"])
     scalars = {key: _column(records, key) for key in _SCALAR_KEYS}
     lists = {key: [r.get(key) for r in records] for key in _LIST_KEYS}

@@ -11,14 +11,21 @@ import json
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 import yaml
 
-from benchsuite.results import CONFIG_FILE, EVENTS_FILE, METRICS_FILE, SUMMARY_FILE
-
-SummaryStatus = Literal["done", "failed", "interrupted"]
+from benchsuite.results import (
+    CONFIG_FILE,
+    EVENTS_FILE,
+    METRICS_FILE,
+    Failure,
+    FailureKind,
+    RunState,
+    RunSummary,
+    write_summary,
+)
 
 
 @dataclass(frozen=True)
@@ -35,7 +42,7 @@ class RunSpec:
     level: float = 1000.0  # asymptotic return (ignored on goal tasks)
     n_actors: int = 1
     bandit_actions: bool = False
-    summary: SummaryStatus | None = "done"  # None: no summary.json (crashed hard)
+    summary: RunState | None = RunState.DONE  # None: no summary.json (crashed hard)
     truncate_last_line: bool = False
     experiment: str = "default"
     preset: str | None = None
@@ -117,25 +124,23 @@ def _record(spec: RunSpec, i: int, rng: np.random.Generator) -> dict[str, Any]:
     return record
 
 
-def _summary(spec: RunSpec, records: list[dict[str, Any]]) -> dict[str, Any]:
+def _summary(status: RunState, spec: RunSpec, records: list[dict[str, Any]]) -> RunSummary:
     last = records[-1] if records else {}
-    failed = spec.summary == "failed"
-    summary = {
-        "run_id": f"{spec.algo}-{spec.env}-{spec.seed}",
-        "status": spec.summary,
-        "failure": {"kind": "nonfinite", "message": "NaN in critic loss"} if failed else None,
-        "steps_done": last.get("step", 0),
-        "final_eval_return_mean": last.get("eval_return_mean"),
-        "best_eval_return_mean": max((r["eval_return_mean"] for r in records), default=None),
-        "time_train_s": last.get("time_train_s", 0.0),
-        "time_eval_s": last.get("time_eval_s", 0.0),
-        "time_total_s": last.get("time_wall_s", 0.0),
-        "peak_rss_mb": 512.0,
-        "fingerprint": {"python": "3.11", "torch": "2.13.0"},
-    }
-    if spec.goal:
-        summary["final_eval_success_rate"] = last.get("eval_success_rate")
-    return summary
+    failed = status is RunState.FAILED
+    return RunSummary(
+        run_id=f"{spec.algo}-{spec.env}-{spec.seed}",
+        status=status,
+        failure=Failure(FailureKind.NONFINITE, "NaN in critic loss") if failed else None,
+        steps_done=last.get("step", 0),
+        final_eval_return_mean=last.get("eval_return_mean"),
+        best_eval_return_mean=max((r["eval_return_mean"] for r in records), default=None),
+        time_train_s=last.get("time_train_s", 0.0),
+        time_eval_s=last.get("time_eval_s", 0.0),
+        time_total_s=last.get("time_wall_s", 0.0),
+        peak_rss_mb=512.0,
+        fingerprint={"python": "3.11", "torch": "2.13.0"},
+        final_eval_success_rate=last.get("eval_success_rate") if spec.goal else None,
+    )
 
 
 def _events(spec: RunSpec) -> list[dict[str, Any]]:
@@ -163,7 +168,8 @@ def write_run(root: Path, spec: RunSpec) -> Path:
     path = run_dir(root, spec)
     path.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(zlib.crc32(f"{spec.algo}/{spec.env}/{spec.seed}".encode()))
-    n = spec.n_evals // 2 if spec.summary == "failed" else spec.n_evals
+    status = None if spec.summary is None else RunState(spec.summary)
+    n = spec.n_evals // 2 if status is RunState.FAILED else spec.n_evals
     records = [_record(spec, i, rng) for i in range(n)]
     (path / CONFIG_FILE).write_text(yaml.safe_dump(_config(spec), sort_keys=False))
     lines = [json.dumps(r) for r in records]
@@ -172,8 +178,8 @@ def write_run(root: Path, spec: RunSpec) -> Path:
     ending = "" if spec.truncate_last_line else "\n"
     (path / METRICS_FILE).write_text("\n".join(lines) + ending)
     (path / EVENTS_FILE).write_text("".join(json.dumps(e) + "\n" for e in _events(spec)))
-    if spec.summary is not None:
-        (path / SUMMARY_FILE).write_text(json.dumps(_summary(spec, records), indent=1))
+    if status is not None:
+        write_summary(path, _summary(status, spec, records))
     return path
 
 

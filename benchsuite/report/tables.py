@@ -39,6 +39,7 @@ from benchsuite.report.timing import (
     train_sps,
     train_time,
 )
+from benchsuite.results import RunState
 
 DASH = "-"
 
@@ -92,8 +93,8 @@ def fmt_number(x: float, goal: bool = False, digits: int | None = None) -> str:
 
 def _not_done_note(runs: list[Run]) -> str:
     """E.g. "1 of 5 failed", "2 of 5 unfinished", "1 failed + 1 unfinished of 5"; or ""."""
-    failed = sum(r.status == "failed" for r in runs)
-    unfinished = sum(r.status == "unfinished" for r in runs)
+    failed = sum(r.state is RunState.FAILED for r in runs)
+    unfinished = sum(r.unfinished for r in runs)
     n = len(runs)
     if failed and unfinished:
         return f"{failed} failed + {unfinished} unfinished of {n}"
@@ -316,7 +317,7 @@ def efficiency_table(data: Dataset, clock: Clock = "wall") -> Table:
             runs = data.cell(task, method)
             if not runs:
                 continue
-            done = [r for r in runs if r.status == "done"]
+            done = data.done_runs(task, method)
             cond = conditions.get((task, method))
             mark = f" {UNFAIR_MARK}" if cond and cond.unfair else ""
             cells = [Cell(task), Cell(method + mark), Cell(f"{len(done)} of {len(runs)}")]
@@ -385,8 +386,7 @@ def selection_table(data: Dataset) -> Table:
     found: list[tuple[str, str, np.ndarray]] = []
     for task in data.tasks:
         for method in data.methods:
-            done = [r for r in data.cell(task, method) if r.status == "done"]
-            ratios = mean_selection(done)
+            ratios = mean_selection(data.done_runs(task, method))
             if ratios is not None:
                 found.append((task, method, ratios))
     width = max((r.size for _, _, r in found), default=0)
@@ -414,11 +414,12 @@ def not_done_table(data: Dataset) -> Table:
     """Every run that is not done: its status, the last step it recorded, and the cause."""
     table = Table("not_done", "Runs not done", ["Run", "Status", "Steps recorded", "Cause"])
     for run in data.runs:
-        if run.status == "done":
+        if run.state is RunState.DONE:
             continue
         label = f"{run.env}/{run.algo}/seed-{run.seed}"
         steps = f"{run.last_step:,} of {run.steps_budget:,}"
-        cells = [Cell(label), Cell(run.status), Cell(steps, float(run.last_step))]
+        status = "unfinished" if run.unfinished else run.state.value
+        cells = [Cell(label), Cell(status), Cell(steps, float(run.last_step))]
         table.rows.append(Row("", [*cells, Cell(run.failure or DASH)]))
     table.notes = (
         ["Steps recorded: the step of the run's last evaluation line."]

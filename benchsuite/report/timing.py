@@ -39,29 +39,31 @@ its training time beside one more run of the grid."""
 
 Clock = Literal["wall", "cpu"]
 TRAIN_TIME_KEY: dict[str, str] = {"wall": "time_train_s", "cpu": "time_train_cpu_s"}
+"""The metrics.jsonl key (and summary field) of training seconds on each clock."""
 CLOCK_UNIT: dict[str, str] = {"wall": "s", "cpu": "CPU-s"}
 
 
 def train_time(run: Run, clock: Clock = "wall") -> float:
     """Training seconds of a run on ``clock``: its summary's, else its last evaluation's,
     else NaN."""
-    key = TRAIN_TIME_KEY[clock]
-    value = _summary_number(run, key)
-    return value if value is not None else _last_finite(run, key)
+    summary = run.summary
+    if summary is not None:
+        value = summary.time_train_s if clock == "wall" else summary.time_train_cpu_s
+        if _finite(value):
+            return float(value)
+    return _last_finite(run, TRAIN_TIME_KEY[clock])
 
 
 def train_sps(run: Run, clock: Clock = "wall") -> float:
     """Steps done / training seconds on ``clock`` over the whole run (NaN if unknown)."""
-    steps = _summary_number(run, "steps_done")
-    if steps is None:
-        steps = _last_finite(run, "step")
+    done = run.summary.steps_done if run.summary else None
+    steps = float(done) if done is not None else _last_finite(run, "step")
     time = train_time(run, clock)
     return steps / time if np.isfinite(steps) and time > 0 else float("nan")
 
 
-def _summary_number(run: Run, key: str) -> float | None:
-    value = (run.summary or {}).get(key)
-    return float(value) if isinstance(value, int | float) and np.isfinite(value) else None
+def _finite(value: float | None) -> bool:
+    return value is not None and bool(np.isfinite(value))
 
 
 def _last_finite(run: Run, key: str) -> float:
@@ -72,18 +74,18 @@ def _last_finite(run: Run, key: str) -> float:
 
 def cpu_share(run: Run) -> float:
     """A run's mean CPU share while training: summary's, else from its metrics, else NaN."""
-    value = _summary_number(run, "cpu_share_mean")
-    if value is not None:
-        return value
+    value = run.summary.cpu_share_mean if run.summary else None
+    if _finite(value):
+        return float(value)
     cpu, wall = _last_finite(run, "time_train_cpu_s"), _last_finite(run, "time_train_s")
     return cpu / wall if wall > 0 else float("nan")
 
 
 def co_runners(run: Run) -> float:
     """A run's mean co-runner count: summary's, else the mean of its intervals, else NaN."""
-    value = _summary_number(run, "co_runners_mean")
-    if value is not None:
-        return value
+    value = run.summary.co_runners_mean if run.summary else None
+    if _finite(value):
+        return float(value)
     column = run.metrics.column("co_runners")
     finite = column[np.isfinite(column)]
     return float(finite.mean()) if finite.size else float("nan")
@@ -91,7 +93,7 @@ def co_runners(run: Run) -> float:
 
 def is_exclusive(run: Run) -> bool:
     """Whether the run was made by an exclusive grid (``bench run --exclusive``)."""
-    return bool((run.summary or {}).get("exclusive", False))
+    return bool(run.summary and run.summary.exclusive)
 
 
 @dataclass(frozen=True)
@@ -156,7 +158,7 @@ def timing_conditions(data: Dataset) -> dict[tuple[str, str], CellConditions]:
     for task in data.tasks:
         cells = {}
         for method in data.methods:
-            done = [r for r in data.cell(task, method) if r.status == "done"]
+            done = data.done_runs(task, method)
             if done:
                 cells[method] = _cell(done)
         shares = [(c.cpu_share, m) for m, c in cells.items() if np.isfinite(c.cpu_share)]

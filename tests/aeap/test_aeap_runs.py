@@ -53,7 +53,7 @@ def test_same_seed_same_metrics(tmp_path):
     lines = []
     for name in ("a", "b"):
         spec = _spec(tmp_path / name)
-        assert harness.execute(spec, threads=1)["status"] == "done"
+        assert harness.execute(spec, threads=1).status == "done"
         lines.append(untimed_metrics(spec.run_dir))
     assert [m["eval_return_mean"] for m in lines[0]] == [m["eval_return_mean"] for m in lines[1]]
     assert lines[0] == lines[1]
@@ -67,7 +67,7 @@ def test_report_knows_an_ensemble_pruned_to_one_before_its_first_evaluation(tmp_
         set={"n_actors": 2, "learning_starts": 50, "net_arch": [16, 16], "batch_size": 16,
              "buffer_size": 1000, "pruning.kappa": 60, "pruning.c": 100.0},  # zeta huge
     )
-    assert harness.execute(spec, threads=1)["status"] == "done"
+    assert harness.execute(spec, threads=1).status == "done"
     (metrics,) = read_jsonl(spec.run_dir / "metrics.jsonl")
     assert metrics["active_actors"] == 1  # pruned at t=60, evaluated at t=200
     console = Console(file=io.StringIO(), width=200)
@@ -78,7 +78,7 @@ def test_report_knows_an_ensemble_pruned_to_one_before_its_first_evaluation(tmp_
 
 def test_finished_run_keeps_a_policy_that_reproduces_its_last_evaluation(tmp_path):
     spec = _spec(tmp_path)
-    assert harness.execute(spec, threads=1)["status"] == "done"
+    assert harness.execute(spec, threads=1).status == "done"
     assert not (spec.run_dir / "checkpoint").exists()  # dropped: no --keep-checkpoints
     last = list(read_jsonl(spec.run_dir / "metrics.jsonl"))[-1]
     plugin = registry.algorithm("aeap")

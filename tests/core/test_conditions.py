@@ -6,12 +6,13 @@ import os
 import socket
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from benchsuite.conditions import ConditionsMeter, is_co_runner, summarise
-from benchsuite.results import write_json
+from benchsuite.results import LiveStatus, RunState, write_json
 
 HOST = socket.gethostname()
 
@@ -24,12 +25,12 @@ def _dead_pid() -> int:
 
 def test_who_counts_as_a_co_runner() -> None:
     parent = os.getppid()  # alive, and not this process
-    running = {"state": "running", "host": HOST, "pid": parent}
+    running = LiveStatus(RunState.RUNNING, host=HOST, pid=parent)
     assert is_co_runner(running, HOST, own_pid=os.getpid())
     assert not is_co_runner(running, HOST, own_pid=parent)  # itself
-    assert not is_co_runner({**running, "host": "other-node"}, HOST, os.getpid())
-    assert not is_co_runner({**running, "state": "done"}, HOST, os.getpid())
-    assert not is_co_runner({**running, "pid": _dead_pid()}, HOST, os.getpid())  # killed run
+    assert not is_co_runner(replace(running, host="other-node"), HOST, os.getpid())
+    assert not is_co_runner(replace(running, state=RunState.DONE), HOST, os.getpid())
+    assert not is_co_runner(replace(running, pid=_dead_pid()), HOST, os.getpid())  # killed
     assert not is_co_runner(None, HOST, os.getpid())
 
 

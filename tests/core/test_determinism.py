@@ -28,6 +28,6 @@ def test_same_seed_same_eval_returns(tmp_path, algo):
     returns = []
     for name in ("a", "b"):
         spec = _spec(tmp_path / name, algo)
-        assert harness.execute(spec, threads=1)["status"] == "done"
+        assert harness.execute(spec, threads=1).status == "done"
         returns.append([m["eval_return_mean"] for m in read_jsonl(spec.run_dir / "metrics.jsonl")])
     assert returns[0] == returns[1]

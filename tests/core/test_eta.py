@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import json
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -14,7 +15,7 @@ from benchsuite import eta
 from benchsuite.eta import RunProgress
 from benchsuite.lock import RunLock
 from benchsuite.progress import ProgressView
-from benchsuite.results import STATUS_FILE, prepare_run_dir, write_json
+from benchsuite.results import STATUS_FILE, LiveStatus, RunState, prepare_run_dir, write_json
 from tests.conftest import one_spec
 
 
@@ -29,7 +30,8 @@ def test_queued_runs_start_on_the_first_free_worker() -> None:
 
 
 def _run(group: str, state: str, step: int, rate: float | None, steps: int = 1000):
-    return RunProgress(f"{group}/{state}/{step}", ("Env-v0", group), state, step, steps, rate)
+    return RunProgress(f"{group}/{state}/{step}", ("Env-v0", group), RunState(state), step, steps,
+                       rate)
 
 
 def test_rates_estimated_from_the_same_group_then_from_all() -> None:
@@ -69,14 +71,15 @@ def test_no_rate_measured_yet_gives_unknown_etas() -> None:
 
 
 def test_status_older_than_the_grid_counts_as_queued() -> None:
-    status = {"state": "interrupted", "step": 300, "rate_sps": 12.0, "updated": 100.0}
+    status = LiveStatus(RunState.INTERRUPTED, step=300, rate_sps=12.0, updated=100.0)
     old = eta.from_status("r", ("E", "a"), 1000, status, since=200.0)
     assert (old.state, old.step, old.rate_sps) == ("queued", 300, 12.0)
-    fresh = eta.from_status("r", ("E", "a"), 1000, {**status, "updated": 300.0}, since=200.0)
+    fresh = eta.from_status("r", ("E", "a"), 1000, replace(status, updated=300.0), since=200.0)
     assert fresh.state == "interrupted"
-    first = eta.from_status("r", ("E", "a"), 1000, {"state": "running", "sps": 40.0,
-                                                    "updated": 300.0}, since=200.0)
+    first = eta.from_status("r", ("E", "a"), 1000, LiveStatus(RunState.RUNNING, sps=40.0,
+                                                              updated=300.0), since=200.0)
     assert first.rate_sps == 40.0  # before a rate over an interval: the training steps/s
+    assert eta.from_status("r", ("E", "a"), 1000, None, since=0.0).state == "queued"
 
 
 def test_formats() -> None:

@@ -22,7 +22,7 @@ from benchsuite.executors.local import LocalExecutor
 from benchsuite.report.dataset import FinalRule, build_dataset
 from benchsuite.report.loader import load_run
 from benchsuite.report.tables import not_done_table
-from benchsuite.results import RunSpec, read_json, read_jsonl
+from benchsuite.results import FailureKind, RunSpec, read_json, read_jsonl
 from benchsuite.stopping import StopRequest
 from tests.conftest import one_spec
 
@@ -63,7 +63,7 @@ def _stop_after(monkeypatch, turns: int) -> None:
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory) -> list[float]:
     spec = _spec(tmp_path_factory.mktemp("reference"))
-    assert harness.execute(spec)["status"] == "done"
+    assert harness.execute(spec).status == "done"
     return _returns(spec)
 
 
@@ -73,7 +73,7 @@ def stopped(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("stopped")
     with pytest.MonkeyPatch.context() as mp:
         _stop_after(mp, 3)
-        assert harness.execute(_spec(out))["status"] == "interrupted"
+        assert harness.execute(_spec(out)).status == "interrupted"
     run_dir = _spec(out).run_dir
     assert checkpoint.read_manifest(run_dir / "checkpoint")["step"] == 150
     assert checkpoint.read_manifest(run_dir / "checkpoint.prev")["step"] == 100
@@ -121,22 +121,22 @@ def test_each_damaged_file_falls_back_or_restarts_and_ends_like_an_uninterrupted
         summary = harness.execute(spec)
         if shared and how != "delete":
             # Both checkpoints hold the damaged chunk: no good checkpoint is left.
-            assert summary["status"] == "failed", name
-            assert summary["failure"]["kind"] == "checkpoint_damaged"
-            assert name in summary["failure"]["message"]
+            assert summary.status == "failed", name
+            assert summary.failure.kind == "checkpoint_damaged"
+            assert name in summary.failure.message
             state = status.run_state(spec.run_dir)
             assert state.step == 150 and "checkpoint_damaged" in state.cause
             table = not_done_table(build_dataset([load_run(spec.run_dir, [])], FinalRule()))
             assert [c.text for c in table.rows[0].cells[1:3]] == ["failed", "150 of 200"]
             summary = harness.execute(spec)  # what --retry-failed does
-            assert summary["status"] == "done", (name, summary)
-            assert any("restarted from step 0" in n for n in summary["notes"])
+            assert summary.status == "done", (name, summary)
+            assert any("restarted from step 0" in n for n in summary.notes)
             aside = spec.run_dir / "discarded-1"
             assert len(list(read_jsonl(aside / "metrics.jsonl"))) == 3
             assert (aside / "checkpoint" / "manifest.json").exists()
         else:
-            assert summary["status"] == "done", (name, how, summary)
-            assert any("resumed from the older checkpoint.prev" in n for n in summary["notes"])
+            assert summary.status == "done", (name, how, summary)
+            assert any("resumed from the older checkpoint.prev" in n for n in summary.notes)
             assert list((spec.run_dir).glob("checkpoint.damaged-1"))
         assert _returns(spec) == reference, (name, how)
         assert "resumed" in (spec.run_dir / "log.txt").read_text() or shared
@@ -168,14 +168,14 @@ def test_a_full_disk_leaves_the_previous_checkpoint_valid(tmp_path, monkeypatch,
 
     monkeypatch.setattr(replay_storage.np, "savez", savez_until_full)
     summary = harness.execute(spec)
-    assert summary["status"] == "interrupted"
-    assert "No space left on device" in summary["message"]
-    assert "previous checkpoint is intact" in summary["message"]
+    assert summary.status == "interrupted"
+    assert "No space left on device" in summary.message
+    assert "previous checkpoint is intact" in summary.message
     assert checkpoint.verify(spec.run_dir / "checkpoint")["step"] == EVERY
     assert not list(spec.run_dir.glob("checkpoint.tmp-*"))
     assert status.run_state(spec.run_dir).state == "interrupted"
     monkeypatch.setattr(replay_storage.np, "savez", real_savez)
-    assert harness.execute(spec)["status"] == "done"
+    assert harness.execute(spec).status == "done"
     assert _returns(spec) == reference
 
 
@@ -187,20 +187,20 @@ def test_a_finished_run_keeps_its_policy_and_drops_its_checkpoints(tmp_path):
     assert not list(spec.run_dir.glob("checkpoint*"))
     policy = TD3Policy.load(str(spec.run_dir / "policy" / "policy.pt"))
     assert policy.predict(np.zeros(3, np.float32), deterministic=True)[0].shape == (1,)
-    assert summary["checkpoints_written"] == 3  # 50, 100, 150; the end needs none
-    assert summary["checkpoint_bytes_written"] > 0 and summary["checkpoint_time_s"] > 0
+    assert summary.checkpoints_written == 3  # 50, 100, 150; the end needs none
+    assert summary.checkpoint_bytes_written > 0 and summary.checkpoint_time_s > 0
 
 
 def test_keep_checkpoints_keeps_the_final_one(tmp_path):
     spec = _spec(tmp_path)
     kept = RunSpec(**{**vars(spec), "keep_checkpoints": True})
-    assert harness.execute(kept)["status"] == "done"
+    assert harness.execute(kept).status == "done"
     assert checkpoint.verify(kept.run_dir / "checkpoint")["step"] == STEPS
 
 
 def test_a_run_that_dies_before_its_folder_exists_is_recorded(tmp_path):
     spec = _spec(tmp_path)
-    record_dead_run(spec, "killed", "process exited with code -9")
+    record_dead_run(spec, "process exited with code -9", FailureKind.KILLED)
     summary = read_json(spec.run_dir / "summary.json")
     assert summary["status"] == "failed" and summary["failure"]["kind"] == "killed"
     assert status.run_state(spec.run_dir).state == "failed"  # config.yaml written too
@@ -211,7 +211,7 @@ def test_a_timeout_at_start_up_is_recorded_and_the_grid_goes_on(tmp_path):
     specs = [_spec(tmp_path), RunSpec(**{**vars(_spec(tmp_path)), "seed": 1})]
     outcome = LocalExecutor(workers=1, run_timeout_s=1e-9, poll_s=0.01).run(specs)
     for spec in specs:
-        assert outcome.summaries[spec.run_id]["failure"]["kind"] == "timeout"
+        assert outcome.summaries[spec.run_id].failure.kind == "timeout"
         assert json.loads((spec.run_dir / "summary.json").read_text())["status"] == "failed"
 
 
@@ -227,12 +227,12 @@ def test_a_goal_task_run_resumes_exactly(tmp_path, monkeypatch):
         set={"learning_starts": 60, "net_arch": [32, 32], "batch_size": 32},
     )
     reference = one_spec(tmp_path / "reference", **fields)
-    assert harness.execute(reference)["status"] == "done"
+    assert harness.execute(reference).status == "done"
     resumed = one_spec(tmp_path / "resumed", **fields)
     with monkeypatch.context() as mp:
         _stop_after(mp, 3)
-        assert harness.execute(resumed)["status"] == "interrupted"
-    assert harness.execute(resumed)["status"] == "done"
+        assert harness.execute(resumed).status == "interrupted"
+    assert harness.execute(resumed).status == "done"
     assert _returns(resumed) == _returns(reference)
     weights = [
         torch.load(spec.run_dir / "policy" / "policy.pt", weights_only=False)["state_dict"]

@@ -66,7 +66,7 @@ def save(*args, **kwargs):
 
 checkpoint.save = save
 summary = harness.execute(spec)
-print(json.dumps({"calls": calls["n"], "status": summary["status"]}))
+print(json.dumps({"calls": calls["n"], "status": summary.status}))
 """
 
 
@@ -94,8 +94,8 @@ def test_kill_at_random_instants_of_checkpoint_writing(tmp_path):
         assert killed.returncode == -signal.SIGKILL, (k, killed.stderr[-2000:])
         assert not (spec.run_dir / "summary.json").exists()
         summary = harness.execute(spec)
-        assert summary["status"] == "done", (k, summary)
-        assert not summary["notes"], (k, summary["notes"])  # nothing was damaged, only cut
+        assert summary.status == "done", (k, summary)
+        assert not summary.notes, (k, summary.notes)  # nothing was damaged, only cut
         steps = [m["step"] for m in read_jsonl(spec.run_dir / "metrics.jsonl")]
         assert steps == [50, 100, 150, 200], k
         assert _returns(spec) == reference, k

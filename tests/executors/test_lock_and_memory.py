@@ -32,10 +32,10 @@ def test_a_locked_run_is_not_touched(tmp_path):
     with RunLock(spec.run_dir) as lock:
         assert lock.acquire()
         assert is_locked(spec.run_dir)
-        assert harness.execute(spec)["status"] == "locked"
+        assert harness.execute(spec) is None  # locked by another process
         assert not (spec.run_dir / "metrics.jsonl").exists()
     assert not is_locked(spec.run_dir)
-    assert harness.execute(spec)["status"] == "done"
+    assert harness.execute(spec).status == "done"
 
 
 def test_lock_held_by_another_process_and_freed_when_it_dies(tmp_path):

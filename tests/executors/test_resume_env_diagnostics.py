@@ -40,7 +40,7 @@ def _diversity(spec) -> list:
 @pytest.mark.parametrize("algo", ["td3", "aeap"])
 def test_diversity_counts_continue_after_resume(tmp_path, algo):
     reference = _spec(tmp_path / "a", algo)
-    assert harness.execute(reference)["status"] == "done"
+    assert harness.execute(reference).status == "done"
 
     resumed = _spec(tmp_path / "b", algo)
     original = harness.Run.evaluate_and_log
@@ -52,8 +52,8 @@ def test_diversity_counts_continue_after_resume(tmp_path, algo):
 
     harness.Run.evaluate_and_log = stop_after_first_eval
     try:
-        assert harness.execute(resumed)["status"] == "interrupted"
+        assert harness.execute(resumed).status == "interrupted"
     finally:
         harness.Run.evaluate_and_log = original
-    assert harness.execute(resumed)["status"] == "done"
+    assert harness.execute(resumed).status == "done"
     assert _diversity(resumed) == _diversity(reference)

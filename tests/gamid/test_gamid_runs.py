@@ -55,7 +55,7 @@ def test_same_seed_same_metrics(tmp_path, algo):
                                   "batch_size": 32, "buffer_size": 10_000, "epsilon": 0.3,
                                   **({"pruning.kappa": 100} if algo == "gamid-pruned" else {})},
         )
-        assert harness.execute(spec, threads=1)["status"] == "done"
+        assert harness.execute(spec, threads=1).status == "done"
         lines.append(untimed_metrics(spec.run_dir))
     assert lines[0] == lines[1]
     assert lines[0][-1]["random_actor_picks"] > 0

@@ -103,7 +103,7 @@ def test_same_seed_same_metrics_and_events(tmp_path):
     runs = []
     for name in ("a", "b"):
         spec = _spec(tmp_path / name)
-        assert harness.execute(spec, threads=1)["status"] == "done"
+        assert harness.execute(spec, threads=1).status == "done"
         events = list(read_jsonl(spec.run_dir / "events.jsonl"))
         runs.append((untimed_metrics(spec.run_dir), events))
     assert runs[0] == runs[1]

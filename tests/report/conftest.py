@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from benchsuite.report.synthetic import RunSpec, write_runs
+from benchsuite.results import RunState
 
 FAILED_RUN = "default/Hopper-v5/aeap/seed-3"
 TRUNCATED_RUN = "default/FetchPush-v4/aeap/seed-1"
@@ -26,7 +27,7 @@ def standard_specs() -> list[RunSpec]:
             RunSpec("td3", "Hopper-v5", seed, level=3000.0),
             RunSpec("aeap", "Hopper-v5", seed, level=3500.0, n_actors=3),
         ]
-    specs += [RunSpec("aeap", "Hopper-v5", 3, level=3500.0, n_actors=3, summary="failed"),
+    specs += [RunSpec("aeap", "Hopper-v5", 3, level=3500.0, n_actors=3, summary=RunState.FAILED),
               RunSpec("td3", "Hopper-v5", 3, level=3000.0, summary=None)]
     for seed in range(2):
         specs += [

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from benchsuite.report.loader import load_results
-from benchsuite.results import find_run_dirs
+from benchsuite.results import RunState, find_run_dirs
 
 
 def test_discovers_every_run_at_any_depth(module_results: Path, damaged: dict[str, str]) -> None:
@@ -20,12 +20,12 @@ def test_discovers_every_run_at_any_depth(module_results: Path, damaged: dict[st
 def test_statuses_and_failure(module_results: Path, damaged: dict[str, str]) -> None:
     loaded = load_results(module_results)
     runs = {str(r.path.relative_to(module_results)): r for r in loaded.runs}
-    assert runs[damaged["failed"]].status == "failed"
+    assert runs[damaged["failed"]].state is RunState.FAILED
     assert runs[damaged["failed"]].failure == "nonfinite: NaN in critic loss"
     assert runs[damaged["failed"]].metrics.n_evals == 5  # a failed run stops at half its evals
-    assert runs[damaged["no_summary"]].status == "unfinished"
-    assert runs[damaged["truncated"]].status == "unfinished"
-    assert sum(r.status == "done" for r in loaded.runs) == 15
+    assert runs[damaged["no_summary"]].unfinished
+    assert runs[damaged["truncated"]].unfinished
+    assert sum(r.state is RunState.DONE for r in loaded.runs) == 15
 
 
 def test_truncated_last_line_is_skipped_with_warning(
