@@ -78,8 +78,9 @@ def _config(spec: RunSpec) -> dict[str, Any]:
 
 
 def _mask(spec: RunSpec, i: int) -> list[bool]:
-    """The last actor is pruned from evaluation n_evals // 2 on; the others stay active."""
-    last = spec.n_actors - 1
+    """The last actor of an ensemble is pruned from evaluation n_evals // 2 on; the others
+    stay active. A single actor is never pruned (the tracker refuses the last member)."""
+    last = spec.n_actors - 1 if spec.n_actors > 1 else -1
     return [k != last or i < spec.n_evals // 2 for k in range(spec.n_actors)]
 
 
