@@ -34,7 +34,7 @@ import numpy as np
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import Run
 from benchsuite.report.stats import Estimate, wilson_interval
-from benchsuite.report.tables import DASH, Cell, Row, Table, fmt_number
+from benchsuite.report.tables import DASH, Cell, Row, Scalar, Table, fmt_number
 from benchsuite.results import RunState
 
 LOCAL_OPTIMUM_VALUE = 0.5
@@ -82,6 +82,17 @@ def global_share(runs: Sequence[Run]) -> Estimate:
     return wilson_interval(sum(ends_on_global(r) for r in runs), len(runs))
 
 
+def _share_record(prefix: str, runs: Sequence[Run]) -> dict[str, Scalar]:
+    """``prefix_runs`` (on the global optimum), ``prefix_share`` and its Wilson CI bounds."""
+    est = global_share(runs)
+    return {
+        f"{prefix}_runs": sum(ends_on_global(r) for r in runs),
+        f"{prefix}_share": est.point,
+        f"{prefix}_ci_low": est.low,
+        f"{prefix}_ci_high": est.high,
+    }
+
+
 def _share_text(runs: Sequence[Run]) -> tuple[str, str]:
     """E.g. ("7/20 = 35%", "[18, 57]%"): the share and its 95% Wilson interval."""
     est = global_share(runs)
@@ -90,11 +101,27 @@ def _share_text(runs: Sequence[Run]) -> tuple[str, str]:
     return share, f"[{100 * est.low:.0f}, {100 * est.high:.0f}]%"
 
 
+def _finite(values: Sequence[float]) -> np.ndarray:
+    return np.array([v for v in values if np.isfinite(v)], dtype=float)
+
+
 def _mean_std_text(values: Sequence[float], digits: int = 2) -> str:
-    finite = np.array([v for v in values if np.isfinite(v)])
+    finite = _finite(values)
     if not finite.size:
         return DASH
     return f"{finite.mean():.{digits}f} ± {finite.std():.{digits}f}"
+
+
+MEAN_STD = ("mean", "std")
+
+
+def _mean_std_record(name: str, values: Sequence[float]) -> dict[str, Scalar]:
+    """``name_mean`` and ``name_std`` (population) of the finite values; no keys (empty CSV
+    fields) if none is finite."""
+    finite = _finite(values)
+    if not finite.size:
+        return {}
+    return {f"{name}_mean": float(finite.mean()), f"{name}_std": float(finite.std())}
 
 
 def visitation_shares(run: Run) -> np.ndarray | None:
@@ -129,7 +156,25 @@ def bandit_table(data: Dataset) -> Table:
         "Visited cells",
         "Final R",
     ]
-    table = Table("bandit", "Bandit selection study (Fig. 4 / Fig. 13)", header)
+    columns = [
+        "family",
+        "task",
+        "algorithm",
+        "actors_min",
+        "actors_max",
+        "runs",
+        "on_global_runs",
+        "on_global_share",
+        "on_global_ci_low",
+        "on_global_ci_high",
+        *(
+            f"{m}_{s}"
+            for m in ("initial_spread", "final_spread", "visited_cells")
+            for s in MEAN_STD
+        ),
+        "final_return_mean",
+    ]
+    table = Table("bandit", "Bandit selection study (Fig. 4 / Fig. 13)", header, columns=columns)
     for task in data.tasks:
         for method in data.methods:
             runs = done_bandit_runs(data.cell(task, method))
@@ -154,6 +199,21 @@ def bandit_table(data: Dataset) -> Table:
                 Cell(fmt_number(float(np.nanmean(returns)))),
             ]
             table.rows.append(Row(data.family(task), cells))
+            table.records.append(
+                {
+                    "family": data.family(task),
+                    "task": task,
+                    "algorithm": method,
+                    "actors_min": actors[0],
+                    "actors_max": actors[-1],
+                    "runs": len(runs),
+                    **_share_record("on_global", runs),
+                    **_mean_std_record("initial_spread", initial),
+                    **_mean_std_record("final_spread", final),
+                    **_mean_std_record("visited_cells", coverage),
+                    "final_return_mean": float(np.nanmean(returns)),
+                }
+            )
     table.notes = [
         "On global optimum: done seeds whose last evaluation return beats the local "
         f"optimum's value ({LOCAL_OPTIMUM_VALUE}), i.e. the greedy-over-actors evaluation "
@@ -200,7 +260,10 @@ def sensitivity_table(data: Dataset) -> Table:
     strategies = sorted({s for s, _ in cells})
     settings = sorted({c for _, c in cells})
     header = ["Strategy (interaction / update)", *settings]
-    table = Table("bandit_sensitivity", "Bandit study: what the result depends on", header)
+    columns = ["strategy", "setting", "runs", "on_global_runs", "on_global_share"]
+    columns += ["on_global_ci_low", "on_global_ci_high"]
+    title = "Bandit study: what the result depends on"
+    table = Table("bandit_sensitivity", title, header, columns=columns)
     for strategy in strategies:
         row = [Cell(strategy)]
         for setting in settings:
@@ -210,6 +273,10 @@ def sensitivity_table(data: Dataset) -> Table:
                 continue
             share, ci = _share_text(found)
             row.append(Cell(f"{share} {ci}", global_share(found).point))
+            table.records.append(
+                {"strategy": strategy, "setting": setting, "runs": len(found)}
+                | _share_record("on_global", found)
+            )
         table.rows.append(Row("", row))
     table.notes = [
         "Share of done bandit seeds ending on the global optimum (as in the bandit table) "

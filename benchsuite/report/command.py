@@ -18,6 +18,7 @@ from benchsuite.report.dataset import Dataset, FinalRule, build_dataset
 from benchsuite.report.figures import FigureFile, write_figures
 from benchsuite.report.loader import load_results
 from benchsuite.report.paper import paper_comparison_table
+from benchsuite.report.prune_events import prune_table
 from benchsuite.report.render import EXTENSIONS, FigureRef, render, to_html_page, to_rich
 from benchsuite.report.stats import FinalMode
 from benchsuite.report.tables import (
@@ -85,6 +86,7 @@ def build_tables(
         improvement_table(data, pairs, reps=reps, seed=seed),
         efficiency_table(data, clock),
         selection_table(data),
+        prune_table(data),
         not_done_table(data),
         *bandit_tables(data),
     ]
@@ -133,7 +135,8 @@ def report_command(
     """Build the report of every run under `results`; return an exit status.
 
     Writes `<table>.<ext>` for each table (table2, aggregate, improvement, efficiency,
-    selection; with bandit runs also bandit and bandit_sensitivity), figures as PNG and PDF
+    selection, prune_events, not_done; with bandit runs also bandit and bandit_sensitivity;
+    in fmt "csv" each table's tidy records, one number per column), figures as PNG and PDF
     under `figures/`, and for fmt "html" one self-contained `report.html`, into `out`
     (default `<results>/report/`). With fmt "md"
     the tables are also printed to the terminal. Damaged runs become warnings (status 0);

@@ -3,27 +3,33 @@
 Figures are drawn on bare `matplotlib.figure.Figure` objects (Agg canvas for PNG, no pyplot
 global state), so reports can be built in worker threads or tests without a display.
 Kinds: learning curves with std bands; final score vs training wall-clock (paper Fig. 7);
-active actors over steps (Fig. 8, bottom row); selection ratios; bandit actor positions
-over time (Fig. 4 a) and their action-space visitation (Fig. 4 b) when bandit runs are present.
+active actors over steps (Fig. 8, bottom row) with each prune event marked by its rule;
+selection ratios; bandit actor positions over time (Fig. 4 a) and their action-space
+visitation (Fig. 4 b) when bandit runs are present.
 """
 
 from __future__ import annotations
 
 import functools
 import math
+from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Rectangle
 
 from benchsuite.report.align import align, band, common_grid
 from benchsuite.report.bandit import done_bandit_runs, mean_visitation
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import Run
+from benchsuite.report.prune_events import CellPrunes, pruning_cells, rules_seen
 from benchsuite.report.tables import UNFAIR_MARK, mean_selection
 from benchsuite.report.timing import CLOCK_UNIT, Clock, timing_conditions, train_time
 
@@ -97,10 +103,14 @@ LEGEND_ROW_INCHES = 0.22
 """Height of one more row of legend entries below the plots."""
 
 
-def _legend(fig: Figure, axes: Sequence[Axes]) -> None:
+def _legend(fig: Figure, axes: Sequence[Axes], extra: Sequence[Artist] = ()) -> None:
+    """One legend below the plots: every labelled artist of ``axes`` once, then ``extra``
+    (labelled stand-ins, e.g. the prune-rule markers, drawn in no axes)."""
     handles, labels = {}, []
-    for ax in axes:
-        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+    found = [zip(*ax.get_legend_handles_labels(), strict=True) for ax in axes]
+    found.append(zip(extra, [str(a.get_label()) for a in extra], strict=True))
+    for pairs in found:
+        for handle, label in pairs:
             if label not in handles:
                 handles[label] = handle
                 labels.append(label)
@@ -235,18 +245,145 @@ def _is_ensemble(run: Run, key: str) -> bool:
     return run.metrics.last_list(key) is not None
 
 
-def active_actors(data: Dataset, out_dir: Path) -> FigureFile | None:
-    """Mean +- std number of active actors over steps for ensemble runs (Fig. 8, bottom)."""
-    tasks = _ensemble_tasks(data, "active_actors")
+PRUNE_MARKERS = {"performance": "v", "redundancy": "s"}
+"""Marker per prune rule: a triangle down for performance (a member far below the best Q), a
+square for redundancy (members too close); any other rule name gets OTHER_RULE_MARKER."""
+OTHER_RULE_MARKER = "*"
+LANE_HEIGHT = 0.085
+"""Height of one algorithm's prune-event lane (a row per rule), as a fraction of the axes
+height."""
+PRUNE_GID = "prune"
+"""Artist id prefix of the prune markers (``prune:<algorithm>:<rule>``) and their counts."""
+
+
+def _rule_marker(rule: str) -> str:
+    return PRUNE_MARKERS.get(rule, OTHER_RULE_MARKER)
+
+
+def _rule_row(lane: int, rule: int, n_rules: int) -> float:
+    """Height (axes fraction) of one rule's row in one lane; lane 0 is the top of the strip
+    (the legend's order), each lane holding one row per rule, in the order of the rules."""
+    return (lane + (rule + 0.5) / n_rules) * LANE_HEIGHT
+
+
+def _prune_lanes(data: Dataset, ax: Axes, cells: Sequence[CellPrunes], rules: Sequence[str]) -> int:
+    """Draw one lane per algorithm in ``cells`` that pruned, along the bottom of ``ax``;
+    return the number of lanes.
+
+    Each event is a marker at its step, in its algorithm's colour, shaped by its rule and in
+    its rule's row of the lane, so two rules firing at one step never hide each other. Events
+    of several runs at one step by one rule share a marker labelled "×k": every event is
+    counted. Lanes keep algorithms apart where their curves coincide.
+    """
+    lanes = [c for c in cells if c.all_events]
+    to_lane = ax.get_xaxis_transform()  # x: steps (data), y: fraction of the axes height
+    for k, cell in enumerate(lanes):
+        lane = len(lanes) - 1 - k  # the first algorithm on top
+        counts = Counter((e.rule, e.step) for e in cell.all_events)
+        for j, rule in enumerate(rules):
+            steps = sorted(step for r, step in counts if r == rule)
+            if not steps:
+                continue
+            y = _rule_row(lane, j, len(rules))
+            gid = f"{PRUNE_GID}:{cell.method}:{rule}"
+            ax.plot(
+                steps,
+                [y] * len(steps),
+                ls="none",
+                marker=_rule_marker(rule),
+                ms=4.5,
+                mfc=_color(data, cell.method),
+                mec="k",
+                mew=0.5,
+                transform=to_lane,
+                gid=gid,
+            )
+            for step in (s for s in steps if counts[(rule, s)] > 1):
+                ax.annotate(
+                    f"×{counts[(rule, step)]}",
+                    (step, y),
+                    xycoords=to_lane,
+                    xytext=(3.5, 0),
+                    textcoords="offset points",
+                    fontsize="xx-small",
+                    va="center",
+                    gid=f"{gid}:count",
+                )
+    return len(lanes)
+
+
+def _reserve_lanes(ax: Axes, n_lanes: int) -> None:
+    """Lower the y range so that ``n_lanes`` lanes fit below the curves, shaded, with the
+    y ticks kept to the curves' range (no negative actor counts)."""
+    low, high = ax.get_ylim()
+    ticks = [t for t in ax.get_yticks() if low <= t <= high]
+    strip = n_lanes * LANE_HEIGHT
+    ax.set_ylim((low - (strip + 0.02) * high) / (1 - strip - 0.02), high)
+    ax.set_yticks(ticks)
+    ax.add_patch(Rectangle((0, 0), 1, strip, transform=ax.transAxes, fc="0.94", lw=0, zorder=0))
+
+
+def _rule_keys(rules: Sequence[str]) -> list[Line2D]:
+    """Legend stand-ins: one grey marker per rule, drawn in no axes."""
+    return [
+        Line2D(
+            [],
+            [],
+            ls="none",
+            marker=_rule_marker(r),
+            ms=5,
+            mfc="0.7",
+            mec="k",
+            mew=0.5,
+            label=f"prune: {r}",
+        )
+        for r in rules
+    ]
+
+
+def active_actors_figure(data: Dataset) -> Figure | None:
+    """Active actors over steps with the prune events (Fig. 8, bottom), or None.
+
+    One subplot per task with ensemble runs or prune events: per algorithm the mean +- std
+    of active actors, and below the curves one lane per algorithm that pruned (see
+    :func:`_prune_lanes`); the legend names each rule's marker.
+    """
+    cells = pruning_cells(data)
+    pruned = {c.task for c in cells if c.all_events}
+    ensembles = set(_ensemble_tasks(data, "active_actors"))
+    tasks = [t for t in data.tasks if t in ensembles or t in pruned]
     if not tasks:
         return None
+    rules = rules_seen(cells)
     fig, axes = _subplots(len(tasks), "Active actors")
+    is_ensemble = functools.partial(_is_ensemble, key="active_actors")
     for ax, task in zip(axes, tasks, strict=True):
-        is_ensemble = functools.partial(_is_ensemble, key="active_actors")
         _plot_bands(data, ax, task, is_ensemble, lambda r: "active_actors")
+        lanes = _prune_lanes(data, ax, [c for c in cells if c.task == task], rules)
+        if lanes:
+            _reserve_lanes(ax, lanes)
         ax.set(title=task, xlabel="env steps", ylabel="active actors")
-    _legend(fig, axes)
-    caption = "Mean ± std over seeds of ensemble runs (plugins declaring an ensemble)."
+    # An algorithm with prune events but no curve (not declared an ensemble) still needs its
+    # colour in the legend; where it has a curve, the legend keeps the curve's entry.
+    lane_keys = [
+        Line2D([], [], color=_color(data, m), label=m)
+        for m in dict.fromkeys(c.method for c in cells if c.all_events and c.task in tasks)
+    ]
+    _legend(fig, axes, [*lane_keys, *_rule_keys(rules)] if pruned else ())
+    return fig
+
+
+def active_actors(data: Dataset, out_dir: Path) -> FigureFile | None:
+    """The active-actor figure (:func:`active_actors_figure`) as PNG and PDF, or None."""
+    fig = active_actors_figure(data)
+    if fig is None:
+        return None
+    caption = (
+        "Mean ± std over seeds of ensemble runs (plugins declaring an ensemble). Shaded strip: "
+        "one lane per algorithm that pruned, in its colour, a marker at each prune event's "
+        "step: ▼ performance rule, ■ redundancy rule; ×k: k runs pruned by that rule at that "
+        "step. Counts per rule: the prune_events table."
+    )
     return _save(fig, out_dir, "active_actors", "Active actors over steps", caption)
 
 

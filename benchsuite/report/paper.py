@@ -53,6 +53,24 @@ def load_paper_table(path: Path = PAPER_TABLE) -> PaperTable:
     )
 
 
+PAPER_COLUMNS = [
+    "family",
+    "task",
+    "algorithm",
+    "ours_mean",
+    "ours_std",
+    "ours_n",
+    "our_steps_min",
+    "our_steps_max",
+    "paper_mean",
+    "paper_std",
+    "paper_column",
+    "paper_steps",
+]
+"""The comparison's tidy columns; ``our_steps_*`` bound the budgets of our runs pooled in a
+row (equal unless runs of several budgets share a label)."""
+
+
 def _steps(n: int) -> str:
     return f"{n / 1e6:g}M" if n >= 1_000_000 else f"{n / 1e3:g}k" if n >= 1000 else str(n)
 
@@ -64,6 +82,7 @@ def paper_comparison_table(data: Dataset, paper: PaperTable | None = None) -> Ta
         "paper_table2",
         "Ours beside the paper's Table 2 (different budgets: read the step columns)",
         ["Task", "Algorithm", "Ours", "Our steps", "Paper", "Paper column", "Paper steps"],
+        columns=PAPER_COLUMNS,
     )
     for task in data.tasks:
         goal = data.is_goal(task)
@@ -74,8 +93,8 @@ def paper_comparison_table(data: Dataset, paper: PaperTable | None = None) -> Ta
                 continue
             column, p_mean, p_std = found
             scores = data.done_scores(task, method)
+            mean, std = mean_std(scores)
             if scores.size:
-                mean, std = mean_std(scores)
                 digits = decimals(mean, goal)
                 ours = Cell(
                     f"{fmt_number(mean, goal)} ± {fmt_number(std, digits=digits)} "
@@ -99,6 +118,22 @@ def paper_comparison_table(data: Dataset, paper: PaperTable | None = None) -> Ta
                         Cell(_steps(paper.budget_steps)),
                     ],
                 )
+            )
+            table.records.append(
+                {
+                    "family": data.family(task),
+                    "task": task,
+                    "algorithm": method,
+                    "ours_mean": mean,
+                    "ours_std": std,
+                    "ours_n": int(scores.size),
+                    "our_steps_min": budgets[0],
+                    "our_steps_max": budgets[-1],
+                    "paper_mean": p_mean,
+                    "paper_std": p_std,
+                    "paper_column": column,
+                    "paper_steps": paper.budget_steps,
+                }
             )
     table.notes = [
         f"Paper values: {paper.source} (budget {_steps(paper.budget_steps)} steps per run).",

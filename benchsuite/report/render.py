@@ -1,8 +1,11 @@
 """Render plain-data tables to Markdown, CSV, LaTeX, HTML and rich (terminal).
 
 Marks: best is bold in every format; second best is underlined where the format can
-(LaTeX, HTML, terminal) and italic in Markdown, which has no underline. CSV has no styling,
-so marks become a trailing " [best]" / " [second]" on the cell text.
+(LaTeX, HTML, terminal) and italic in Markdown, which has no underline.
+
+CSV is not a rendering of the display cells but the table's tidy records (``Table.columns``,
+``Table.records``): one number per column, unrounded, the marks in their own ``rank_mark``
+columns, an empty field where a value is missing, so ``pandas.read_csv`` reads numbers.
 """
 
 from __future__ import annotations
@@ -11,13 +14,15 @@ import base64
 import csv
 import html
 import io
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+import numpy as np
 from rich.markup import escape
 from rich.table import Table as RichTable
 
-from benchsuite.report.tables import Cell, Table
+from benchsuite.report.tables import Cell, Scalar, Table
 
 EXTENSIONS = {"md": "md", "csv": "csv", "latex": "tex", "html": "html"}
 
@@ -74,18 +79,35 @@ def to_markdown(table: Table) -> str:
 
 
 # ---------------------------------------------------------------- CSV
-def _csv_text(cell: Cell) -> str:
-    return f"{cell.text} [{cell.mark}]" if cell.mark else cell.text
+def _csv_field(value: Scalar) -> str:
+    """A tidy value as a CSV field: numbers in full precision, missing or non-finite empty."""
+    if value is None:
+        return ""
+    if isinstance(value, bool):  # before int: bool is an int subclass
+        return str(int(value))
+    if isinstance(value, int | np.integer):
+        return str(int(value))
+    if isinstance(value, float | np.floating):
+        return repr(float(value)) if math.isfinite(value) else ""
+    return str(value)
 
 
 def to_csv(table: Table) -> str:
-    """One header line and one line per row; a leading "Group" column if rows are grouped."""
+    """The tidy records: a header of ``table.columns`` and one line per record.
+
+    Raises ValueError for a table with display rows but no tidy columns, or a record with a
+    key outside its columns: a table must define its tidy form, not lose it silently.
+    """
+    if table.rows and not table.columns:
+        raise ValueError(f"table {table.name!r} has rows but no tidy columns")
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    prefix = ["Group"] if table.grouped else []
-    writer.writerow([*prefix, *table.header])
-    for row in table.rows:
-        writer.writerow([*([row.group] if table.grouped else []), *map(_csv_text, row.cells)])
+    writer.writerow(table.columns)
+    for record in table.records:
+        unknown = set(record) - set(table.columns)
+        if unknown:
+            raise ValueError(f"table {table.name!r}: record keys {sorted(unknown)} not in columns")
+        writer.writerow([_csv_field(record.get(column)) for column in table.columns])
     return buffer.getvalue()
 
 

@@ -7,6 +7,10 @@
   conditions (CPU share, co-runners, exclusive) and the mark of unfair timing comparisons;
 - selection: per-actor selection ratios of ensembles (the paper's Table 1);
 - not done: every failed or unfinished run with the last step it recorded and its cause.
+
+Each table holds two views of the same numbers: display rows of formatted cells (Markdown,
+LaTeX, HTML, terminal) and tidy records, one number per column (the CSV format), so that a
+researcher's ``pandas.read_csv`` gets numbers, not text such as ``0.70 [0.40, 1.00]``.
 """
 
 from __future__ import annotations
@@ -61,15 +65,27 @@ class Row:
     cells: list[Cell]
 
 
+Scalar = float | int | str | None
+"""One tidy value: a number, a label, or None (missing; an empty CSV field)."""
+
+
 @dataclass
 class Table:
-    """A titled table; `name` is the output file stem (e.g. "table2")."""
+    """A titled table; `name` is the output file stem (e.g. "table2").
+
+    `header` and `rows` are the display view. `columns` and `records` are the tidy view: one
+    record per (task, algorithm), algorithm, pair or run, each a mapping from some of
+    `columns` (snake_case, units in the name where they help) to one value; a mark has its
+    own ``*rank_mark`` column. docs/report.md lists every table's columns.
+    """
 
     name: str
     title: str
     header: list[str]
     rows: list[Row] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    columns: list[str] = field(default_factory=list)
+    records: list[dict[str, Scalar]] = field(default_factory=list)
 
     @property
     def grouped(self) -> bool:
@@ -119,9 +135,48 @@ def _score_cell(data: Dataset, task: str, method: str) -> Cell:
     return Cell(text, value=mean)
 
 
+TABLE2_COLUMNS = [
+    "family",
+    "task",
+    "algorithm",
+    "score",
+    "mean",
+    "std",
+    "n",
+    "runs",
+    "failed",
+    "unfinished",
+    "rank_mark",
+]
+
+
+def _score_record(data: Dataset, task: str, method: str, mark: Mark) -> dict[str, Scalar]:
+    """The tidy record of one Table 2 cell: its unrounded mean and std, counts and mark."""
+    runs = data.cell(task, method)
+    scores = data.done_scores(task, method)
+    mean, std = mean_std(scores)
+    return {
+        "family": data.family(task),
+        "task": task,
+        "algorithm": method,
+        "score": runs[0].score_key,
+        "mean": mean,
+        "std": std,
+        "n": int(scores.size),
+        "runs": len(runs),
+        "failed": sum(r.state is RunState.FAILED for r in runs),
+        "unfinished": sum(r.unfinished for r in runs),
+        "rank_mark": mark,
+    }
+
+
 def table2(data: Dataset) -> Table:
-    """Tasks (rows, grouped by family) x methods: mean +- std of done runs' final scores."""
-    table = Table("table2", "Final performance (Table 2)", ["Task", *data.methods])
+    """Tasks (rows, grouped by family) x methods: mean +- std of done runs' final scores.
+
+    Tidy records: one per (task, method) with runs."""
+    table = Table(
+        "table2", "Final performance (Table 2)", ["Task", *data.methods], columns=TABLE2_COLUMNS
+    )
     for task in data.tasks:
         cells = [_score_cell(data, task, m) for m in data.methods]
         # Rank at display precision, so that cells which read the same share a mark.
@@ -132,6 +187,11 @@ def table2(data: Dataset) -> Table:
         _set_marks(cells, shown)
         label = f"{task} (success rate)" if goal else task
         table.rows.append(Row(data.family(task), [Cell(label), *cells]))
+        table.records += [
+            _score_record(data, task, method, cell.mark)
+            for method, cell in zip(data.methods, cells, strict=True)
+            if data.cell(task, method)
+        ]
     table.notes = [
         data.rule.describe(),
         "Cells: mean ± std (population, ddof=0) over seeds of runs with status done; "
@@ -180,19 +240,39 @@ def _ci_text(est: Estimate) -> str:
     return f"{est.point:.3f} [{est.low:.3f}, {est.high:.3f}]"
 
 
+AGGREGATE_COLUMNS = [
+    "algorithm",
+    *(f"{s}{part}" for s in ("iqm", "mean") for part in ("", "_ci_low", "_ci_high", "_rank_mark")),
+    "tasks",
+    "runs_per_task",
+]
+
+
+def _estimate_record(prefix: str, est: Estimate, mark: Mark) -> dict[str, Scalar]:
+    """``prefix``, ``prefix_ci_low``, ``prefix_ci_high``, ``prefix_rank_mark``."""
+    return {
+        prefix: est.point,
+        f"{prefix}_ci_low": est.low,
+        f"{prefix}_ci_high": est.high,
+        f"{prefix}_rank_mark": mark,
+    }
+
+
 def aggregate_table(data: Dataset, reps: int = 2000, seed: int = 0) -> Table:
     """Per method: IQM and mean of normalised final scores, 95% stratified-bootstrap CIs."""
     header = ["Algorithm", "IQM [95% CI]", "Mean [95% CI]", "Tasks", "Runs per task"]
-    table = Table("aggregate", "Aggregate normalised score", header)
+    table = Table("aggregate", "Aggregate normalised score", header, columns=AGGREGATE_COLUMNS)
     tasks = common_tasks(data, data.methods)
     if not tasks:
         table.notes.append("No task on which every algorithm has a finished run: no aggregate.")
         return table
     ranges = _ranges(data, tasks)
+    estimates = []
     for method in data.methods:
         scores = minmax_normalise(score_matrix(data, method, tasks), ranges)
         iqm_est = bootstrap_ci(scores, "iqm", reps=reps, seed=seed)
         mean_est = bootstrap_ci(scores, "mean", reps=reps, seed=seed)
+        estimates.append((method, iqm_est, mean_est, scores.shape[0]))
         row = [
             Cell(method),
             Cell(_ci_text(iqm_est), iqm_est.point),
@@ -204,6 +284,16 @@ def aggregate_table(data: Dataset, reps: int = 2000, seed: int = 0) -> Table:
     for col in (1, 2):
         column = [r.cells[col] for r in table.rows]
         _set_marks(column, [_nan(c.value) for c in column])
+    for row, (method, iqm_est, mean_est, runs) in zip(table.rows, estimates, strict=True):
+        table.records.append(
+            {
+                "algorithm": method,
+                **_estimate_record("iqm", iqm_est, row.cells[1].mark),
+                **_estimate_record("mean", mean_est, row.cells[2].mark),
+                "tasks": len(tasks),
+                "runs_per_task": runs,
+            }
+        )
     table.notes = _aggregate_notes(data, tasks, reps)
     return table
 
@@ -238,11 +328,14 @@ def improvement_table(
 ) -> Table:
     """Probability of improvement P(A > B) for each pair, on the tasks both have."""
     header = ["A", "B", "P(A > B) [95% CI]", "Tasks"]
-    table = Table("improvement", "Probability of improvement", header)
+    columns = ["algorithm_a", "algorithm_b", "p_improvement", "ci_low", "ci_high", "tasks"]
+    table = Table("improvement", "Probability of improvement", header, columns=columns)
     for a, b in pairs:
+        record: dict[str, Scalar] = {"algorithm_a": a, "algorithm_b": b}
         tasks = common_tasks(data, [a, b])
         if not tasks:
             table.rows.append(Row("", [Cell(a), Cell(b), Cell(DASH), Cell("0")]))
+            table.records.append({**record, "tasks": 0})
             continue
         est = improvement_ci(
             score_matrix(data, a, tasks), score_matrix(data, b, tasks), reps=reps, seed=seed
@@ -250,6 +343,8 @@ def improvement_table(
         table.rows.append(
             Row("", [Cell(a), Cell(b), Cell(_ci_text(est), est.point), Cell(str(len(tasks)))])
         )
+        record |= {"p_improvement": est.point, "ci_low": est.low, "ci_high": est.high}
+        table.records.append({**record, "tasks": len(tasks)})
     table.notes = [
         "P(A > B): probability that a random run of A beats a random run of B on a task "
         "(ties count 1/2), averaged over the tasks on which both have finished runs "
@@ -259,11 +354,15 @@ def improvement_table(
     return table
 
 
+def _finite_mean_std(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and population std of the finite ``values`` (NaNs if none)."""
+    return mean_std(np.array([v for v in values if np.isfinite(v)], dtype=float))
+
+
 def _mean_std_text(values: Sequence[float], digits: int = 1) -> tuple[str, float | None]:
-    finite = np.array([v for v in values if np.isfinite(v)], dtype=float)
-    if finite.size == 0:
+    mean, std = _finite_mean_std(values)
+    if not np.isfinite(mean):
         return DASH, None
-    mean, std = mean_std(finite)
     return f"{mean:.{digits}f} ± {std:.{digits}f}", mean
 
 
@@ -295,6 +394,47 @@ def _conditions_cells(cond: CellConditions | None) -> list[Cell]:
     ]
 
 
+CSV_CLOCK_UNIT: dict[str, str] = {"wall": "s", "cpu": "cpu_s"}
+"""The unit of a clock in tidy column names (``train_time_cpu_s_mean``)."""
+
+
+def _measured_names(clock: Clock) -> tuple[str, str, str]:
+    """Tidy names of the efficiency table's per-run measures, units from the clock."""
+    unit = CSV_CLOCK_UNIT[clock]
+    return f"train_time_{unit}", f"train_steps_per_{unit}", "final_active_actors"
+
+
+def efficiency_columns(clock: Clock = "wall") -> list[str]:
+    """The efficiency table's tidy columns: each measure's mean and std over done runs."""
+    return [
+        "family",
+        "task",
+        "algorithm",
+        "runs",
+        "runs_done",
+        *(f"{name}_{stat}" for name in _measured_names(clock) for stat in ("mean", "std")),
+        "cpu_share_mean",
+        "cpu_share_std",
+        "co_runners_mean",
+        "unfair",
+        "unfair_reason",
+        "exclusive_runs",
+    ]
+
+
+def _conditions_record(cond: CellConditions | None) -> dict[str, Scalar]:
+    if cond is None:
+        return {"unfair": 0}
+    return {
+        "cpu_share_mean": cond.cpu_share,
+        "cpu_share_std": cond.cpu_share_std,
+        "co_runners_mean": cond.co_runners,
+        "unfair": int(cond.unfair is not None),
+        "unfair_reason": cond.unfair,
+        "exclusive_runs": cond.exclusive,
+    }
+
+
 def efficiency_table(data: Dataset, clock: Clock = "wall") -> Table:
     """Per task and method: training time per run on ``clock``, steps/s, final active
     actors, the runs' conditions; algorithms with unfair timings marked."""
@@ -310,7 +450,7 @@ def efficiency_table(data: Dataset, clock: Clock = "wall") -> Table:
         "Co-runners",
         "Timing",
     ]
-    table = Table("efficiency", "Efficiency", header)
+    table = Table("efficiency", "Efficiency", header, columns=efficiency_columns(clock))
     conditions = timing_conditions(data)
     for task in data.tasks:
         for method in data.methods:
@@ -321,15 +461,26 @@ def efficiency_table(data: Dataset, clock: Clock = "wall") -> Table:
             cond = conditions.get((task, method))
             mark = f" {UNFAIR_MARK}" if cond and cond.unfair else ""
             cells = [Cell(task), Cell(method + mark), Cell(f"{len(done)} of {len(runs)}")]
-            for values, digits in (
+            record: dict[str, Scalar] = {
+                "family": data.family(task),
+                "task": task,
+                "algorithm": method,
+                "runs": len(runs),
+                "runs_done": len(done),
+            }
+            measured = (
                 ([train_time(r, clock) for r in done], 1),
                 ([train_sps(r, clock) for r in done], 1),
                 ([_final_actors(r) for r in done], 2),
-            ):
+            )
+            for name, (values, digits) in zip(_measured_names(clock), measured, strict=True):
                 text, value = _mean_std_text(values, digits)
                 cells.append(Cell(text, value))
+                mean, std = _finite_mean_std(values)
+                record |= {f"{name}_mean": mean, f"{name}_std": std}
             cells += _conditions_cells(cond)
             table.rows.append(Row(data.family(task), cells))
+            table.records.append(record | _conditions_record(cond))
     table.notes = _efficiency_notes(clock, conditions)
     return table
 
@@ -391,7 +542,9 @@ def selection_table(data: Dataset) -> Table:
                 found.append((task, method, ratios))
     width = max((r.size for _, _, r in found), default=0)
     header = ["Task", "Algorithm", *(f"Actor {i}" for i in range(width)), "R"]
-    table = Table("selection", "Actor selection ratios (Table 1)", header)
+    shares = [f"actor_{i}_share" for i in range(width)]
+    columns = ["family", "task", "algorithm", *shares, "final_score_mean"]
+    table = Table("selection", "Actor selection ratios (Table 1)", header, columns=columns)
     for task, method, ratios in found:
         cells = [Cell(task), Cell(method)]
         cells += [Cell(f"{100 * r:.2f}%", float(r)) for r in ratios]
@@ -400,6 +553,15 @@ def selection_table(data: Dataset) -> Table:
         mean = float(score.mean()) if score.size else float("nan")
         cells.append(Cell(fmt_number(mean, data.is_goal(task)), mean))
         table.rows.append(Row(data.family(task), cells))
+        table.records.append(
+            {
+                "family": data.family(task),
+                "task": task,
+                "algorithm": method,
+                **{name: float(r) for name, r in zip(shares, ratios, strict=False)},
+                "final_score_mean": mean,
+            }
+        )
     table.notes = [
         "Share of environment interactions per actor at the end of each done run "
         "(actor_interactions), actors sorted by share so Actor 0 is the most selected, "
@@ -412,7 +574,18 @@ def selection_table(data: Dataset) -> Table:
 
 def not_done_table(data: Dataset) -> Table:
     """Every run that is not done: its status, the last step it recorded, and the cause."""
-    table = Table("not_done", "Runs not done", ["Run", "Status", "Steps recorded", "Cause"])
+    columns = [
+        "experiment",
+        "task",
+        "algo",
+        "seed",
+        "status",
+        "steps_recorded",
+        "steps_budget",
+        "cause",
+    ]
+    header = ["Run", "Status", "Steps recorded", "Cause"]
+    table = Table("not_done", "Runs not done", header, columns=columns)
     for run in data.runs:
         if run.state is RunState.DONE:
             continue
@@ -421,6 +594,18 @@ def not_done_table(data: Dataset) -> Table:
         status = "unfinished" if run.unfinished else run.state.value
         cells = [Cell(label), Cell(status), Cell(steps, float(run.last_step))]
         table.rows.append(Row("", [*cells, Cell(run.failure or DASH)]))
+        table.records.append(
+            {
+                "experiment": run.experiment,
+                "task": run.env,
+                "algo": run.algo,
+                "seed": run.seed,
+                "status": status,
+                "steps_recorded": run.last_step,
+                "steps_budget": run.steps_budget,
+                "cause": run.failure,
+            }
+        )
     table.notes = (
         ["Steps recorded: the step of the run's last evaluation line."]
         if table.rows

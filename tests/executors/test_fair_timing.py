@@ -164,7 +164,7 @@ def test_report_marks_runs_that_shared_a_core(bench, tmp_path: Path) -> None:
     out = tmp_path / "report"
     assert report_command(tmp_path, fmt="csv", out=out, figures=False, reps=50) == 0
     with open(out / "efficiency.csv") as fh:
-        rows = {row["Algorithm"]: row for row in csv.DictReader(fh)}
-    assert set(rows) == {"td3 †", "sac"} or set(rows) == {"td3 †", "sac †"}
-    assert "more co-runners: 1.0 vs 0.0 (sac)" in rows["td3 †"]["Timing"]
-    assert "co-runners" not in next(r for a, r in rows.items() if a.startswith("sac"))["Timing"]
+        rows = {row["algorithm"]: row for row in csv.DictReader(fh)}
+    assert set(rows) == {"td3", "sac"} and rows["td3"]["unfair"] == "1"
+    assert "more co-runners: 1.0 vs 0.0 (sac)" in rows["td3"]["unfair_reason"]
+    assert "co-runners" not in rows["sac"]["unfair_reason"]

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import base64
-import csv
 import io
 import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import matplotlib.image
+import numpy as np
+import pandas as pd
 import pytest
 from rich.console import Console
 
@@ -17,7 +18,8 @@ from benchsuite.report import report_command
 from benchsuite.report.synthetic import RunSpec, write_runs
 
 REPS = 200
-TABLES = ("table2", "aggregate", "improvement", "efficiency", "selection", "not_done", "bandit")
+TABLES = ("table2", "aggregate", "improvement", "efficiency", "selection", "prune_events",
+          "not_done", "bandit")
 
 
 def _run(results: Path, out: Path, **kwargs: object) -> tuple[int, str]:
@@ -35,8 +37,8 @@ def html_report(module_results: Path, tmp_path_factory: pytest.TempPathFactory) 
     return out
 
 
-def _csv_rows(path: Path) -> list[dict[str, str]]:
-    return list(csv.DictReader(path.open(newline="", encoding="utf-8")))
+def _frame(path: Path) -> pd.DataFrame:
+    return pd.read_csv(path)
 
 
 def test_md_report_prints_tables_and_warnings(results: Path, damaged: dict[str, str]) -> None:
@@ -54,19 +56,35 @@ def test_md_report_prints_tables_and_warnings(results: Path, damaged: dict[str, 
 
 
 def test_table2_cells_counts_and_marks(results: Path, tmp_path: Path) -> None:
+    status, _ = _run(results, tmp_path, fmt="md", figures=False)
+    assert status == 0
+    md = (tmp_path / "table2.md").read_text()
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in md.splitlines()}
+    # Versions are separate rows, grouped by family; goal task says it is a success rate.
+    assert "| **MuJoCo** |" in md and "| **Fetch** |" in md
+    assert md.index("**MuJoCo**") < md.index("| Hopper-v4 ") < md.index("**Fetch**")
+    v5 = rows["Hopper-v5"].split(" | ")
+    assert v5[1].startswith("**") and "(n=3; 1 of 4 failed)**" in v5[1]  # aeap: best
+    assert v5[2].startswith("_") and "(n=3; 1 of 4 unfinished)_" in v5[2]  # td3: second
+    assert "(n=1; 1 of 2 unfinished)" in rows["FetchPush-v4 (success rate)"]
+    assert rows["Bandit1D-v0"].rstrip(" |").endswith("| -")
+    assert 2500 < float(v5[1].strip("*").split(" ± ")[0]) < 4000
+
+
+def test_table2_csv_is_tidy(results: Path, tmp_path: Path) -> None:
     status, _ = _run(results, tmp_path, fmt="csv", figures=False)
     assert status == 0
-    rows = {r["Task"]: r for r in _csv_rows(tmp_path / "table2.csv")}
-    # Versions are separate rows, grouped by family; goal task says it is a success rate.
-    assert rows["Hopper-v4"]["Group"] == rows["Hopper-v5"]["Group"] == "MuJoCo"
-    assert rows["FetchPush-v4 (success rate)"]["Group"] == "Fetch"
-    v5 = rows["Hopper-v5"]
-    assert "(n=3; 1 of 4 failed) [best]" in v5["aeap"]  # aeap's level is higher
-    assert "(n=3; 1 of 4 unfinished) [second]" in v5["td3"]
-    assert "(n=1; 1 of 2 unfinished)" in rows["FetchPush-v4 (success rate)"]["aeap"]
-    assert rows["Bandit1D-v0"]["td3"] == "-"
-    mean = float(v5["aeap"].split(" ± ")[0])
-    assert 2500 < mean < 4000
+    frame = _frame(tmp_path / "table2.csv").set_index(["task", "algorithm"])
+    for column in ("mean", "std", "n", "runs", "failed", "unfinished"):
+        assert pd.api.types.is_numeric_dtype(frame[column]), column
+    aeap, td3 = frame.loc[("Hopper-v5", "aeap")], frame.loc[("Hopper-v5", "td3")]
+    assert (aeap["n"], aeap["runs"], aeap["failed"], aeap["unfinished"]) == (3, 4, 1, 0)
+    assert (td3["n"], td3["runs"], td3["failed"], td3["unfinished"]) == (3, 4, 0, 1)
+    assert (aeap["rank_mark"], td3["rank_mark"]) == ("best", "second")
+    assert 2500 < aeap["mean"] < 4000 and aeap["std"] > 0
+    assert aeap["family"] == "MuJoCo" and aeap["score"] == "eval_return_mean"
+    assert frame.loc[("FetchPush-v4", "aeap"), "score"] == "eval_success_rate"
+    assert ("Bandit1D-v0", "td3") not in frame.index  # no runs: no record
 
 
 def test_final_mode_changes_scores(results: Path, tmp_path: Path) -> None:
@@ -74,8 +92,8 @@ def test_final_mode_changes_scores(results: Path, tmp_path: Path) -> None:
     for mode in ("last", "best"):
         status, _ = _run(results, tmp_path / mode, fmt="csv", final=mode, figures=False)
         assert status == 0
-        rows = {r["Task"]: r for r in _csv_rows(tmp_path / mode / "table2.csv")}
-        scores[mode] = float(rows["Hopper-v4"]["td3"].split(" ± ")[0])
+        frame = _frame(tmp_path / mode / "table2.csv").set_index(["task", "algorithm"])
+        scores[mode] = frame.loc[("Hopper-v4", "td3"), "mean"]
         notes = (tmp_path / mode / "notes.txt").read_text()  # CSV has no room for notes
         assert ("the best evaluation" in notes) == (mode == "best")
     assert scores["best"] >= scores["last"]
@@ -84,36 +102,41 @@ def test_final_mode_changes_scores(results: Path, tmp_path: Path) -> None:
 def test_aggregate_and_improvement(results: Path, tmp_path: Path) -> None:
     status, _ = _run(results, tmp_path, fmt="csv", figures=False)
     assert status == 0
-    agg = {r["Algorithm"]: r for r in _csv_rows(tmp_path / "aggregate.csv")}
-    assert set(agg) == {"aeap", "td3"}
-    assert agg["aeap"]["Tasks"] == "3"  # the bandit has no td3 run: left out
-    point, low, high = map(float, re.findall(r"[\d.]+", agg["aeap"]["IQM [95% CI]"])[:3])
-    assert 0.0 <= low <= point <= high <= 1.0
-    poi = _csv_rows(tmp_path / "improvement.csv")
-    assert [(r["A"], r["B"]) for r in poi] == [("aeap", "td3")]
-    assert float(poi[0]["P(A > B) [95% CI]"].split()[0]) > 0.5
+    agg = _frame(tmp_path / "aggregate.csv").set_index("algorithm")
+    assert set(agg.index) == {"aeap", "td3"}
+    assert agg.loc["aeap", "tasks"] == 3  # the bandit has no td3 run: left out
+    aeap = agg.loc["aeap"]
+    assert 0.0 <= aeap["iqm_ci_low"] <= aeap["iqm"] <= aeap["iqm_ci_high"] <= 1.0
+    assert 0.0 <= aeap["mean_ci_low"] <= aeap["mean"] <= aeap["mean_ci_high"] <= 1.0
+    assert aeap["iqm_rank_mark"] == "best" and agg.loc["td3", "iqm_rank_mark"] == "second"
+    poi = _frame(tmp_path / "improvement.csv")
+    assert list(zip(poi["algorithm_a"], poi["algorithm_b"], strict=True)) == [("aeap", "td3")]
+    assert poi["ci_low"][0] <= poi["p_improvement"][0] <= poi["ci_high"][0]
+    assert poi["p_improvement"][0] > 0.5
 
 
 def test_chosen_pairs_and_unknown_pair(results: Path, tmp_path: Path) -> None:
-    status, text = _run(results, tmp_path, fmt="csv", figures=False,
-                        pairs=[("td3", "aeap"), ("td3", "nope")])
+    status, text = _run(
+        results, tmp_path, fmt="csv", figures=False, pairs=[("td3", "aeap"), ("td3", "nope")]
+    )
     assert status == 0
     assert "pair td3:nope skipped" in text
-    poi = _csv_rows(tmp_path / "improvement.csv")
-    assert [(r["A"], r["B"]) for r in poi] == [("td3", "aeap")]
-    assert float(poi[0]["P(A > B) [95% CI]"].split()[0]) < 0.5
+    poi = _frame(tmp_path / "improvement.csv")
+    assert list(zip(poi["algorithm_a"], poi["algorithm_b"], strict=True)) == [("td3", "aeap")]
+    assert poi["p_improvement"][0] < 0.5
 
 
 def test_efficiency_and_selection(results: Path, tmp_path: Path) -> None:
     _run(results, tmp_path, fmt="csv", figures=False)
-    eff = {(r["Task"], r["Algorithm"]): r for r in _csv_rows(tmp_path / "efficiency.csv")}
-    assert eff[("Hopper-v5", "aeap")]["Runs done"] == "3 of 4"
-    assert eff[("Hopper-v5", "aeap")]["Final active actors"].startswith("2.00")
-    assert eff[("Hopper-v5", "td3")]["Final active actors"].startswith("1.00")
-    sel = _csv_rows(tmp_path / "selection.csv")
-    assert {r["Algorithm"] for r in sel} == {"aeap"}
-    shares = [float(sel[0][f"Actor {i}"].rstrip("%")) for i in range(3)]
-    assert shares == sorted(shares, reverse=True) and sum(shares) == pytest.approx(100, abs=0.1)
+    eff = _frame(tmp_path / "efficiency.csv").set_index(["task", "algorithm"])
+    assert tuple(eff.loc[("Hopper-v5", "aeap"), ["runs_done", "runs"]]) == (3, 4)
+    assert eff.loc[("Hopper-v5", "aeap"), "final_active_actors_mean"] == 2.0
+    assert eff.loc[("Hopper-v5", "td3"), "final_active_actors_mean"] == 1.0
+    assert eff["train_time_s_mean"].gt(0).all() and eff["train_steps_per_s_mean"].gt(0).all()
+    sel = _frame(tmp_path / "selection.csv")
+    assert set(sel["algorithm"]) == {"aeap"}
+    shares = [sel[f"actor_{i}_share"][0] for i in range(3)]
+    assert shares == sorted(shares, reverse=True) and sum(shares) == pytest.approx(1.0)
 
 
 def test_latex_has_the_table_shape(results: Path, tmp_path: Path) -> None:
@@ -191,11 +214,15 @@ def test_paper_table_beside_ours_labels_both_budgets(tmp_path: Path) -> None:
     write_runs(tmp_path / "r", specs)
     status, text = _run(tmp_path / "r", tmp_path / "out", fmt="csv", figures=False, paper=True)
     assert status == 0
-    rows = _csv_rows(tmp_path / "out" / "paper_table2.csv")
-    by_algo = {r["Algorithm"]: r for r in rows}
-    assert set(by_algo) == {"td3", "aeap"}
-    assert by_algo["td3"]["Paper"] == "3499 ± 225" and by_algo["td3"]["Paper steps"] == "1M"
-    assert by_algo["aeap"]["Paper column"] == "AEAP(N=7)"
-    assert by_algo["td3"]["Our steps"] != "1M"
+    by_algo = _frame(tmp_path / "out" / "paper_table2.csv").set_index("algorithm")
+    assert set(by_algo.index) == {"td3", "aeap"}
+    td3 = by_algo.loc["td3"]
+    assert (td3["paper_mean"], td3["paper_std"], td3["paper_steps"]) == (3499, 225, 1_000_000)
+    assert by_algo.loc["aeap", "paper_column"] == "AEAP(N=7)"
+    assert td3["our_steps_min"] == td3["our_steps_max"] < 1_000_000
+    assert td3["ours_n"] == 2 and np.isfinite(td3["ours_mean"])
+    md_status, _ = _run(tmp_path / "r", tmp_path / "md", fmt="md", figures=False, paper=True)
+    md = (tmp_path / "md" / "paper_table2.md").read_text()
+    assert md_status == 0 and "| 3499 ± 225 | TD3 | 1M |" in md
     notes = (tmp_path / "out" / "notes.txt").read_text()
     assert "AEAP paper, Table 2" in notes and "budget 1M steps" in notes

@@ -2,16 +2,17 @@
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from benchsuite.report.command import report_command
 from benchsuite.report.dataset import FinalRule, build_dataset
 from benchsuite.report.loader import load_results
 from benchsuite.report.synthetic import RunSpec, run_dir
+from benchsuite.report.tables import efficiency_table
 from benchsuite.report.timing import (
     CO_RUNNER_GAP_LIMIT,
     SHARE_RATIO_LIMIT,
@@ -81,10 +82,19 @@ def test_unfair_reason_names_both_causes() -> None:
     assert unfair_reason(cell, (0.45, "sac"), (1.6, "td3")) is None
 
 
-def _efficiency(root: Path, out: Path, **kwargs: object) -> dict[str, dict[str, str]]:
+def _efficiency(root: Path, out: Path, **kwargs: object) -> pd.DataFrame:
+    """The efficiency table's tidy CSV, indexed by algorithm."""
     assert report_command(root, fmt="csv", out=out, figures=False, reps=50, **kwargs) == 0
-    with open(out / "efficiency.csv") as fh:
-        return {row["Algorithm"]: row for row in csv.DictReader(fh)}
+    return pd.read_csv(out / "efficiency.csv").set_index("algorithm")
+
+
+def _shown_efficiency(root: Path) -> dict[str, dict[str, str]]:
+    """The efficiency table's display cells (md, LaTeX, HTML), by algorithm label."""
+    table = efficiency_table(build_dataset(load_results(root).runs, FinalRule()))
+    return {
+        row.cells[1].text: {h: c.text for h, c in zip(table.header, row.cells, strict=True)}
+        for row in table.rows
+    }
 
 
 def test_efficiency_table_marks_notes_and_cpu_clock(tmp_path: Path) -> None:
@@ -92,18 +102,24 @@ def test_efficiency_table_marks_notes_and_cpu_clock(tmp_path: Path) -> None:
     fair = {**FAIR, "time_train_cpu_s": 20.0, "exclusive": True}
     root = _grid(tmp_path / "r", {"td3": starved, "aeap": fair, "sac": fair})
     rows = _efficiency(root, tmp_path / "wall")
-    assert set(rows) == {"td3 †", "aeap", "sac"}
-    assert rows["td3 †"]["Timing"] == "unfair: less CPU: share 0.50 vs 0.98 (sac)"
-    assert rows["aeap"]["Timing"] == "exclusive 2 of 2"
-    assert rows["td3 †"]["CPU share"] == "0.50 ± 0.00" and rows["sac"]["Co-runners"] == "1.0"
-    assert "Train time per run [s]" in rows["sac"]
+    assert set(rows.index) == {"td3", "aeap", "sac"}
+    assert rows["unfair"].to_dict() == {"td3": 1, "aeap": 0, "sac": 0}
+    assert rows.loc["td3", "unfair_reason"] == "less CPU: share 0.50 vs 0.98 (sac)"
+    assert rows.loc["aeap", "exclusive_runs"] == 2 and rows.loc["td3", "exclusive_runs"] == 0
+    assert rows.loc["td3", "cpu_share_mean"] == 0.5 and rows.loc["td3", "cpu_share_std"] == 0
+    assert rows.loc["sac", "co_runners_mean"] == 1.0 and "train_time_s_mean" in rows
     notes = (tmp_path / "wall" / "notes.txt").read_text()
     assert f"> {SHARE_RATIO_LIMIT}" in notes and "4 done runs were made by" in notes
+    shown = _shown_efficiency(root)  # the display keeps its marks and formatted cells
+    assert shown["td3 †"]["Timing"] == "unfair: less CPU: share 0.50 vs 0.98 (sac)"
+    assert shown["aeap"]["Timing"] == "exclusive 2 of 2" and shown["sac"]["Co-runners"] == "1.0"
+    assert shown["td3 †"]["CPU share"] == "0.50 ± 0.00"
 
     cpu = _efficiency(root, tmp_path / "cpu", clock="cpu")
-    assert cpu["td3 †"]["Train time per run [CPU-s]"] == "10.0 ± 0.0"
-    assert cpu["sac"]["Train time per run [CPU-s]"] == "20.0 ± 0.0"
-    assert cpu["sac"]["Train steps/CPU-s"] == "500.0 ± 0.0"  # 10,000 steps / 20 CPU-s
+    assert cpu.loc["td3", "train_time_cpu_s_mean"] == 10.0
+    assert cpu.loc["sac", "train_time_cpu_s_mean"] == 20.0
+    assert cpu.loc["sac", "train_steps_per_cpu_s_mean"] == 500.0  # 10,000 steps / 20 CPU-s
+    assert cpu.loc["sac", "train_steps_per_cpu_s_std"] == 0.0 and "train_time_s_mean" not in cpu
 
 
 def test_bad_clock_is_refused(tmp_path: Path) -> None:
