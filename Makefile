@@ -15,7 +15,7 @@ $(BIN)/python:
 # tests run the tutorial's package through `bench run` and `bench report`.
 $(STAMP): $(BIN)/python pyproject.toml examples/ensemble_plugin/pyproject.toml
 	$(BIN)/pip install torch==2.13.0
-	$(BIN)/pip install -e ".[dev,ray]"
+	$(BIN)/pip install -e ".[dev,ray,tensorboard]"
 	$(BIN)/pip install -e examples/ensemble_plugin
 	touch $(STAMP)
 

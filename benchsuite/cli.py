@@ -59,6 +59,14 @@ def run(
             help="Keep finished runs' training checkpoints (default: only the final policy)",
         ),
     ] = None,
+    tensorboard: Annotated[
+        bool | None,
+        typer.Option(
+            "--tensorboard/--no-tensorboard",
+            help="Also write each run's metrics as TensorBoard event files in its tb/ folder "
+            "(pip install 'benchsuite[tensorboard]')",
+        ),
+    ] = None,
     out: Annotated[str | None, typer.Option(help="Results root (default results/)")] = None,
     experiment: Annotated[str | None, typer.Option(help="Experiment folder name")] = None,
     set_: Annotated[
@@ -109,6 +117,7 @@ def run(
         eval_episodes=eval_episodes,
         checkpoint_every=checkpoint_every,
         keep_checkpoints=keep_checkpoints,
+        tensorboard=tensorboard,
         out=out,
         experiment=experiment,
         preset=preset,

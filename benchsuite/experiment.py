@@ -19,6 +19,7 @@ from benchsuite.config import check_ranges, flatten, to_dict, unknown_key_error,
 from benchsuite.errors import UserError
 from benchsuite.plugins import AlgorithmPlugin
 from benchsuite.results import RunSpec
+from benchsuite.tensorboard_log import summary_writer_class
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,9 @@ class Experiment:
     """Checkpoint at the first evaluation at least this many steps after the last one."""
     keep_checkpoints: bool = False
     """Keep a finished run's training checkpoint (default: keep only its final policy)."""
+    tensorboard: bool = False
+    """Also write each run's metrics as TensorBoard event files in its ``tb/`` folder (needs the
+    ``tensorboard`` extra; not part of the run id)."""
     experiment: str = "default"
     """Name of the experiment folder under ``out``."""
     out: str = "results"
@@ -143,6 +147,12 @@ def _checked(exp: Experiment) -> Experiment:
         isinstance(exp.keep_checkpoints, bool),
         f"keep_checkpoints must be true or false, got {exp.keep_checkpoints!r}",
     )
+    _expect(
+        isinstance(exp.tensorboard, bool),
+        f"'tensorboard' must be true or false, got {exp.tensorboard!r}",
+    )
+    if exp.tensorboard:
+        summary_writer_class()  # the extra is missing: refuse before any run starts
     _expect(
         isinstance(exp.exclusive, bool),
         f"'exclusive' must be true or false, got {exp.exclusive!r}",
@@ -252,6 +262,7 @@ def expand(exp: Experiment) -> list[RunSpec]:
                         eval_episodes=exp.eval_episodes,
                         checkpoint_every=exp.checkpoint_every,
                         keep_checkpoints=exp.keep_checkpoints,
+                        tensorboard=exp.tensorboard,
                         config=to_dict(config),
                         preset=preset,
                         out=Path(exp.out),

@@ -36,6 +36,7 @@ from benchsuite.results import (
     METRICS_FILE,
     POLICY_DIR,
     SUMMARY_FILE,
+    TENSORBOARD_DIR,
     Failure,
     FailureKind,
     JsonlSink,
@@ -53,6 +54,7 @@ from benchsuite.results import (
     write_summary,
 )
 from benchsuite.stopping import StopRequest
+from benchsuite.tensorboard_log import TensorBoardLog
 
 EVAL_SEED_OFFSET = 1_000_003
 """The evaluation env's seeds start this far from the training seed (seeded apart)."""
@@ -129,6 +131,8 @@ class Run:
         self.dir = spec.run_dir
         self.metrics = JsonlSink(self.dir / METRICS_FILE)
         self.events = JsonlSink(self.dir / EVENTS_FILE)
+        self.tensorboard: TensorBoardLog | None = None
+        """The metrics as TensorBoard event files, with ``--tensorboard`` (see open_tensorboard)."""
         self.state = HarnessState()
         self.log = _logger(spec)
         # Worked out once by the launcher (experiment.expand): the env's info, resolved options.
@@ -181,6 +185,13 @@ class Run:
         # first one) go.
         self.metrics.truncate_to(self.state.evals_done)
         self.events.truncate_to(self.state.events_lines)
+
+    def open_tensorboard(self) -> None:
+        """With ``--tensorboard``: open ``tb/`` at the step the run continues from (after
+        :meth:`resume_if_possible`, so points a dead attempt wrote past it are purged)."""
+        if self.spec.tensorboard:
+            kept = read_jsonl(self.dir / METRICS_FILE)
+            self.tensorboard = TensorBoardLog(self.dir / TENSORBOARD_DIR, self.state.step, kept)
 
     def note(self, message: str) -> None:
         """Log ``message`` as a warning and report it in the summary (``bench run`` prints it)."""
@@ -249,6 +260,8 @@ class Run:
         record.update(self.agent.diagnostics())
         record.update(find_env_diagnostics(self.agent.train_env))
         self.metrics.append(record)
+        if self.tensorboard is not None:
+            self.tensorboard.write(record)
         self._update_rate(record["time_wall_s"])
         for event in self.agent.pop_events():
             self.events.append(event)
@@ -417,6 +430,7 @@ def _execute_locked(
     try:
         run.build()
         run.resume_if_possible(restart_if_damaged)
+        run.open_tensorboard()
         run.write_status(RunState.RUNNING)
         run.log.info(
             "start %s (run %s), threads=%d, pinned to %s%s",
@@ -460,6 +474,8 @@ def _execute_locked(
     except Exception as exc:  # noqa: BLE001 - one run's failure must never stop the others
         failure = Failure(FailureKind.EXCEPTION, f"{type(exc).__name__}: {exc}")
         run.log.error("run failed:\n%s", traceback.format_exc())
+    if run.tensorboard is not None:
+        run.tensorboard.close()
     if failure:
         status = RunState.FAILED
         run.log.error("failed: %s", failure.message)

@@ -1,7 +1,8 @@
 """The results layout and schema, in one place.
 
 ``<out>/<experiment>/<env>/<algo>/seed-<n>/`` holds ``config.yaml``, ``metrics.jsonl``,
-``events.jsonl``, ``status.json``, ``summary.json``, ``checkpoint/`` and ``log.txt``.
+``events.jsonl``, ``status.json``, ``summary.json``, ``checkpoint/`` and ``log.txt`` (and
+``tb/`` with ``--tensorboard``).
 docs/results.md documents the same contract for users and other tools.
 
 The run states (:class:`RunState`) and the two records a run rewrites, ``summary.json``
@@ -36,6 +37,8 @@ SUMMARY_FILE = "summary.json"
 LOG_FILE = "log.txt"
 CHECKPOINT_DIR = "checkpoint"
 POLICY_DIR = "policy"
+TENSORBOARD_DIR = "tb"
+"""TensorBoard event files of the run's metrics (``--tensorboard``; benchsuite.tensorboard_log)."""
 ASIDE_PREFIX = "discarded-"
 """``discarded-<k>/``: an earlier attempt's files, moved aside when a run restarts from 0."""
 
@@ -410,6 +413,9 @@ class RunSpec:
     so the report knows an ensemble by its declaration, not by its data."""
     keep_checkpoints: bool = False
     """Keep the training checkpoint of a finished run (default: only its final policy)."""
+    tensorboard: bool = False
+    """Also write the metrics as TensorBoard event files in ``tb/``. How the numbers are shown,
+    not what they are: outside the run id and ``config.yaml``, and may change between resumes."""
 
     @property
     def plugin_name(self) -> str:

@@ -14,7 +14,7 @@ import torch
 
 from benchsuite import BuildContext, EnvInfo, cli, registry
 from benchsuite.experiment import build_experiment, expand
-from benchsuite.results import RunSpec, read_jsonl, seed_determined
+from benchsuite.results import TENSORBOARD_DIR, RunSpec, read_jsonl, seed_determined
 from benchsuite.testing import POINT_GOAL_INFO, PointGoalEnv
 
 TINY = [
@@ -96,6 +96,19 @@ def untimed_metrics(run: Path) -> list[dict[str, Any]]:
     same seed (timings, steps/s, machine conditions: ``results.seed_determined``); everything
     else must not."""
     return [seed_determined(line) for line in read_jsonl(run / "metrics.jsonl")]
+
+
+def read_tensorboard(run: Path) -> dict[str, list[tuple[int, float]]]:
+    """Every scalar tag of a run's ``tb/`` event files (``--tensorboard``) as (step, value)
+    pairs, read by TensorBoard's own loader, so a purged point is absent as it is on screen."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    accumulator = EventAccumulator(str(run / TENSORBOARD_DIR))
+    accumulator.Reload()
+    return {
+        tag: [(e.step, e.value) for e in accumulator.Scalars(tag)]
+        for tag in accumulator.Tags()["scalars"]
+    }
 
 
 def point_goal_task(seed: int = 0) -> tuple[gym.Env, EnvInfo]:

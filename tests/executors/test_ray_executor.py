@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from benchsuite.results import read_jsonl
-from tests.conftest import TD3_PENDULUM, TINY, run_dir
+from tests.conftest import TD3_PENDULUM, TINY, read_tensorboard, run_dir
 
 RAY = Path(sys.executable).parent / "ray"
 # A loopback-only test cluster: authentication mode stated explicitly. Left unset, Ray 2.5x
@@ -85,6 +85,7 @@ def test_grid_on_a_local_ray_head(ray_head, tmp_path):
             "ray",
             "--ray-address",
             ray_head,
+            "--tensorboard",
         ],
         capture_output=True,
         text=True,
@@ -99,6 +100,8 @@ def test_grid_on_a_local_ray_head(ray_head, tmp_path):
         assert summary["fingerprint"]["torch_threads"] == 1
         records = list(read_jsonl(rdir / "metrics.jsonl"))
         assert [m["step"] for m in records] == [150, 300]
+        # The run writes its own event files, on the node that ran it.
+        assert [s for s, _ in read_tensorboard(rdir)["eval_return_mean"]] == [150, 300]
         # The conditions are recorded on the node that ran it, as for local runs.
         assert all(r["cpu_share"] > 0 and 0 <= r["co_runners"] <= 1 for r in records)
         assert summary["cpu_share_mean"] > 0 and summary["exclusive"] is False
