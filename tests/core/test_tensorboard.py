@@ -90,7 +90,7 @@ def test_killed_run_resumes_without_doubled_or_lost_points(tmp_path, monkeypatch
     assert [step for step, _ in before_death] == [100, 200, 300]
     monkeypatch.undo()
 
-    assert harness.execute(spec)["status"] == "done"
+    assert harness.execute(spec).status == "done"
     assert len(list((spec.run_dir / TENSORBOARD_DIR).iterdir())) == 2  # one file per attempt
     metrics = list(read_jsonl(spec.run_dir / METRICS_FILE))
     events = read_tensorboard(spec.run_dir)
@@ -106,7 +106,7 @@ def test_without_the_option_no_event_files_are_written(tmp_path, monkeypatch):
 
     monkeypatch.setattr(tensorboard_log, "summary_writer_class", never)
     spec = one_spec(tmp_path, **{**RUN_FIELDS, "steps": 100})
-    assert harness.execute(spec)["status"] == "done"
+    assert harness.execute(spec).status == "done"
     assert not (spec.run_dir / TENSORBOARD_DIR).exists()
 
 
