@@ -12,11 +12,15 @@ Two traps shape this module (DESIGN.md, "Ensembles"):
 
 The hot path of a one-actor-per-step algorithm (AEAP) runs a single member
 (:meth:`ActorEnsemble.forward_member`: plain ``addmm``, no stacking), so its cost does not
-depend on the ensemble size. Several members run as one batched network
-(:meth:`ActorEnsemble.forward`): their per-member weights are stacked on the fly into
-``[E, in, out]`` and applied with ``torch.baddbmm``. The stack is a copy of the selected
-members' weights (a few hundred KB for [256, 256] nets), cheap next to the matmuls, and
-gradients flow back through it into each member's own tensors.
+depend on the ensemble size. Several members (:meth:`ActorEnsemble.forward`) run member by
+member, each through all its layers, and only their ``[B, A]`` outputs are stacked. This is
+the same arithmetic as one batched network over weights stacked into ``[E, in, out]``
+(``torch.baddbmm``; bit for bit on [256, 256] nets), but on CPU it is faster: a member's
+working set (its weights and one layer's ``[B, 256]`` activations, about 0.5 MB at batch 256)
+stays in a core's L2 cache (2 MB on the CI machine), where the batched layer's (E times that
+plus the weight stack copied every call) does not. Measured on one core of the CI machine,
+five [256, 256] actors on a batch of 256, no grad: 1.7 ms member by member against 2.9 ms
+batched (``docs/performance.md``, "GAMID step cost").
 """
 
 from __future__ import annotations
@@ -103,6 +107,11 @@ class ActorEnsemble(nn.Module):
 
     def forward_member(self, obs: torch.Tensor, member: int) -> torch.Tensor:
         """One member's actions: obs ``[B, obs_dim]`` -> ``[B, action_dim]``."""
+        return self._run_member(obs, member)
+
+    def _run_member(self, obs: torch.Tensor, member: int) -> torch.Tensor:
+        """Member ``member``'s network on ``obs``, for :meth:`forward_member` and
+        :meth:`forward` alike (so a spy on either sees only its own callers)."""
         weights, biases = self.weights[member], self.biases[member]
         h = obs
         last = len(weights) - 1
@@ -112,22 +121,13 @@ class ActorEnsemble(nn.Module):
         return h
 
     def forward(self, obs: torch.Tensor, members: Sequence[int]) -> torch.Tensor:
-        """Several members as one batched network: obs ``[B, obs_dim]`` -> ``[E, B, A]``.
+        """Several members' actions: obs ``[B, obs_dim]`` -> ``[E, B, A]``.
 
         ``E = len(members)``; row e of the output belongs to member ``members[e]``. Members not
-        listed cost nothing.
+        listed cost nothing. Member by member (module docstring: cache-friendlier on CPU than
+        one batched network over stacked weights, same arithmetic).
         """
-        members = list(members)
-        if len(members) == 1:
-            return self.forward_member(obs, members[0]).unsqueeze(0)
-        h = obs.unsqueeze(0).expand(len(members), *obs.shape)  # [E, B, obs_dim]
-        last = len(self.sizes) - 2
-        for layer in range(len(self.sizes) - 1):
-            w = torch.stack([self.weights[m][layer] for m in members])  # [E, in, out]
-            b = torch.stack([self.biases[m][layer] for m in members]).unsqueeze(1)  # [E, 1, out]
-            h = torch.baddbmm(b, h, w)  # [E, B, out]
-            h = torch.tanh(h) if layer == last else torch.relu_(h)
-        return h  # [E, B, A]
+        return torch.stack([self._run_member(obs, m) for m in members])  # [E, B, A]
 
 
 def iter_member_parameters(

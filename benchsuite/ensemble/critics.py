@@ -107,11 +107,34 @@ class TwinCritic(nn.Module):
         return self.q1(flat_obs, actions.reshape(n * b, a)).reshape(n, b)  # [E, B]
 
     def min_q_many(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
-        """min_c Q_c(s, a) of E action sets: ``[B, O]``, ``[E, B, A]`` -> ``[E, B]``."""
-        n, b, a = actions.shape
-        flat_obs = obs.unsqueeze(0).expand(n, *obs.shape).reshape(n * b, -1)  # [E*B, O]
-        q = self(flat_obs, actions.reshape(n * b, a))  # [C, E*B]
-        return q.min(dim=0).values.reshape(n, b)  # [E, B]
+        """min_c Q_c(s, a) of E action sets: ``[B, O]``, ``[E, B, A]`` -> ``[E, B]``.
+
+        Computed one action set and one critic at a time, each through all its layers: the
+        same arithmetic as one batched pass over the ``[C, E*B]`` rows, but each step's
+        activations (``[B, hidden]``) stay in a core's L2 cache, where the batched pass's
+        ``[C, E*B, hidden]`` (2.6 MB for two [256, 256] critics, five action sets, batch 256)
+        does not; GAMID's per-sample target scoring took 7 % less CPU time so
+        (``docs/performance.md``, "GAMID step cost"). Use it under ``no_grad`` (scores).
+        """
+        rows = []
+        for member_actions in actions.unbind(0):  # [B, A] each
+            x = torch.cat([obs, member_actions], dim=-1)  # [B, O + A]
+            values = [self._one_critic(c, x) for c in range(self.n_critics)]  # C x [B]
+            lowest = values[0]
+            for value in values[1:]:
+                lowest = torch.minimum(lowest, value)
+            rows.append(lowest)
+        return torch.stack(rows)  # [E, B]
+
+    def _one_critic(self, critic: int, x: torch.Tensor) -> torch.Tensor:
+        """Critic ``critic`` alone on inputs ``x [B, O + A]`` -> ``[B]``."""
+        h = x
+        last = len(self.layers) - 1
+        for i, layer in enumerate(self.layers):
+            h = torch.addmm(layer.bias[critic], h, layer.weight[critic])
+            if i != last:
+                h = torch.relu_(h)
+        return h.squeeze(-1)  # [B]
 
 
 def td3_target(
