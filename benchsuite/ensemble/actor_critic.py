@@ -21,7 +21,7 @@ from benchsuite.ensemble.critics import (
     smoothed_target_actions,
     td3_target,
 )
-from benchsuite.ensemble.optim import make_adam, member_optimizers
+from benchsuite.ensemble.optim import make_adam, member_optimizers, step_all
 from benchsuite.ensemble.polyak import soft_update_
 
 
@@ -90,8 +90,7 @@ class TD3ActorCritic:
         for m in members:
             self.actor_optimizers[m].zero_grad(set_to_none=True)
         loss.backward()
-        for m in members:
-            self.actor_optimizers[m].step()
+        step_all([self.actor_optimizers[m] for m in members])
 
     def soft_update_targets(self, members: Sequence[int], tau: float) -> None:
         """Polyak-update the critic targets and the targets of ``members`` only (an actor that

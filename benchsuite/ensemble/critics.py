@@ -14,6 +14,10 @@ from collections.abc import Sequence
 import torch
 from torch import nn
 
+SCORING_CHUNK_ROWS = 256
+"""Rows per critic pass in :meth:`TwinCritic.min_q_many`: a [256, 256] critic's activations
+for 256 rows (256 KB a layer) stay in L2 with its weights."""
+
 
 class VectorizedLinear(nn.Module):
     """E independent linear layers applied at once: ``x [E, B, in] -> [E, B, out]``.
@@ -109,22 +113,27 @@ class TwinCritic(nn.Module):
     def min_q_many(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
         """min_c Q_c(s, a) of E action sets: ``[B, O]``, ``[E, B, A]`` -> ``[E, B]``.
 
-        Computed one action set and one critic at a time, each through all its layers: the
-        same arithmetic as one batched pass over the ``[C, E*B]`` rows, but each step's
-        activations (``[B, hidden]``) stay in a core's L2 cache, where the batched pass's
-        ``[C, E*B, hidden]`` (2.6 MB for two [256, 256] critics, five action sets, batch 256)
-        does not; GAMID's per-sample target scoring took 7 % less CPU time so
-        (``docs/performance.md``, "GAMID step cost"). Use it under ``no_grad`` (scores).
+        Computed a chunk of about :data:`SCORING_CHUNK_ROWS` rows (whole action sets) and one
+        critic at a time, each through all its layers: the same arithmetic as one batched pass
+        over all ``[C, E*B]`` rows, but each step's activations stay in a core's L2 cache,
+        where the batched pass's ``[C, E*B, hidden]`` (2.6 MB for two [256, 256] critics, five
+        action sets, batch 256) does not; GAMID's per-sample target scoring took 7 % less CPU
+        time so (``docs/performance.md``, "GAMID step cost"). A one-observation call (acting)
+        stays one chunk. For scores, under ``no_grad``.
         """
-        rows = []
-        for member_actions in actions.unbind(0):  # [B, A] each
-            x = torch.cat([obs, member_actions], dim=-1)  # [B, O + A]
-            values = [self._one_critic(c, x) for c in range(self.n_critics)]  # C x [B]
-            lowest = values[0]
-            for value in values[1:]:
-                lowest = torch.minimum(lowest, value)
-            rows.append(lowest)
-        return torch.stack(rows)  # [E, B]
+        n, b, a = actions.shape
+        sets_per_chunk = max(1, SCORING_CHUNK_ROWS // b)
+        chunks = []
+        for start in range(0, n, sets_per_chunk):
+            part = actions[start : start + sets_per_chunk]  # [k, B, A]
+            k = part.shape[0]
+            x = torch.cat([obs.unsqueeze(0).expand(k, *obs.shape), part], dim=-1)  # [k, B, O+A]
+            x = x.reshape(k * b, -1)
+            lowest = self._one_critic(0, x)
+            for c in range(1, self.n_critics):
+                lowest = torch.minimum(lowest, self._one_critic(c, x))
+            chunks.append(lowest.reshape(k, b))
+        return chunks[0] if len(chunks) == 1 else torch.cat(chunks)  # [E, B]
 
     def _one_critic(self, critic: int, x: torch.Tensor) -> torch.Tensor:
         """Critic ``critic`` alone on inputs ``x [B, O + A]`` -> ``[B]``."""

@@ -17,7 +17,7 @@ for all of its tensors: they are always stepped together here. :func:`make_adam`
 from __future__ import annotations
 
 import functools
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any, Protocol
 
 import torch
@@ -116,23 +116,14 @@ class FusedAdam:
             params = [self.params[i] for i in chosen]
             exp_avgs = [self.exp_avgs[i] for i in chosen]
             exp_avg_sqs = [self.exp_avg_sqs[i] for i in chosen]
-        _FUSED_KERNEL(
-            params,
-            [p.grad for p in params],
-            exp_avgs,
-            exp_avg_sqs,
-            [],
-            [self.step_count] * len(params),
-            amsgrad=False,
-            lr=self.lr,
-            beta1=self.betas[0],
-            beta2=self.betas[1],
-            weight_decay=0.0,
-            eps=self.eps,
-            maximize=False,
-            grad_scale=None,
-            found_inf=None,
+        _run_kernel(
+            params, exp_avgs, exp_avg_sqs, [self.step_count] * len(params), self.hyperparameters
         )
+
+    @property
+    def hyperparameters(self) -> tuple[float, float, float, float]:
+        """``(lr, beta1, beta2, eps)``: optimizers that agree on them can step as one."""
+        return (self.lr, self.betas[0], self.betas[1], self.eps)
 
     def state_dict(self) -> dict[str, Any]:
         """The moments and step count, laid out as ``torch.optim.Adam.state_dict()`` does."""
@@ -165,6 +156,64 @@ class FusedAdam:
             else:
                 m.zero_()
                 v.zero_()
+
+
+def _run_kernel(
+    params: list[torch.Tensor],
+    exp_avgs: list[torch.Tensor],
+    exp_avg_sqs: list[torch.Tensor],
+    steps: list[torch.Tensor],
+    hyperparameters: tuple[float, float, float, float],
+) -> None:
+    """One ``_fused_adam_`` call over ``params`` (each with its own moments and step tensor)."""
+    lr, beta1, beta2, eps = hyperparameters
+    _FUSED_KERNEL(
+        params,
+        [p.grad for p in params],
+        exp_avgs,
+        exp_avg_sqs,
+        [],
+        steps,
+        amsgrad=False,
+        lr=lr,
+        beta1=beta1,
+        beta2=beta2,
+        weight_decay=0.0,
+        eps=eps,
+        maximize=False,
+        grad_scale=None,
+        found_inf=None,
+    )
+
+
+def step_all(optimizers: Sequence[Optimizer]) -> None:
+    """``opt.step()`` for each of ``optimizers``, with one fused kernel call for all of them
+    where that is the same thing: every one a :class:`FusedAdam` with the same
+    hyperparameters and every tensor holding a gradient (an ensemble stepping all its active
+    members at once, GAMID's actor update). The kernel is elementwise and each tensor keeps
+    its own moments and its optimizer's step counter, so the result is bit for bit that of
+    stepping them one by one; it saves the fixed cost of a kernel call per member. Otherwise
+    (``torch.optim.Adam``, missing gradients, mixed settings) each optimizer steps alone."""
+    fused = [opt for opt in optimizers if isinstance(opt, FusedAdam)]
+    joint = (
+        len(optimizers) > 1
+        and len(fused) == len(optimizers)
+        and len({opt.hyperparameters for opt in fused}) == 1
+        and all(p.grad is not None for opt in fused for p in opt.params)
+    )
+    if not joint:
+        for opt in optimizers:
+            opt.step()
+        return
+    params, exp_avgs, exp_avg_sqs, steps = [], [], [], []
+    with torch.no_grad():
+        for opt in fused:
+            opt.step_count.add_(1)
+            params.extend(opt.params)
+            exp_avgs.extend(opt.exp_avgs)
+            exp_avg_sqs.extend(opt.exp_avg_sqs)
+            steps.extend([opt.step_count] * len(opt.params))
+        _run_kernel(params, exp_avgs, exp_avg_sqs, steps, fused[0].hyperparameters)
 
 
 def make_adam(params: Iterable[torch.Tensor], lr: float) -> Optimizer:

@@ -17,6 +17,7 @@ from benchsuite.ensemble import (
     selection,
     soft_update_,
 )
+from benchsuite.ensemble.optim import step_all
 
 OBS, ACT, HIDDEN = 5, 3, [16, 16]
 
@@ -139,6 +140,40 @@ def test_fused_adam_skips_tensors_without_gradient_and_zero_grad_clears():
     assert a.grad is None and b.grad is None
 
 
+def test_step_all_is_bit_identical_to_stepping_each_member():
+    """One fused call for several members' Adams equals one call each, moments and counters
+    included; members with different step counts (an actor added to the updates later) too."""
+    joint, alone = (ActorEnsemble(3, OBS, ACT, HIDDEN, seed=1) for _ in range(2))
+    joint_opts, alone_opts = member_optimizers(joint, lr=1e-2), member_optimizers(alone, lr=1e-2)
+    gen = torch.Generator().manual_seed(0)
+    for round_ in range(4):
+        members = [0, 2] if round_ == 0 else [0, 1, 2]
+        for m in members:
+            for a, b in zip(joint.member_parameters(m), alone.member_parameters(m), strict=True):
+                g = torch.randn(a.shape, generator=gen)
+                a.grad, b.grad = g.clone(), g.clone()
+        step_all([joint_opts[m] for m in members])
+        for m in members:
+            alone_opts[m].step()
+    for m in range(3):
+        for a, b in zip(joint.member_parameters(m), alone.member_parameters(m), strict=True):
+            assert torch.equal(a, b)
+        sa, sb = joint_opts[m].state_dict()["state"], alone_opts[m].state_dict()["state"]
+        for i in sa:
+            for key in ("exp_avg", "exp_avg_sq", "step"):
+                assert torch.equal(sa[i][key], sb[i][key]), (m, i, key)
+    assert float(joint_opts[1].step_count) == 3.0
+
+
+def test_step_all_steps_each_optimizer_alone_when_one_cannot_join():
+    a, b = torch.nn.Parameter(torch.ones(3)), torch.nn.Parameter(torch.ones(3))
+    fused, plain = make_adam([a], lr=0.1), torch.optim.Adam([b], lr=0.1)
+    a.grad, b.grad = torch.ones(3), torch.ones(3)
+    step_all([fused, plain])
+    assert torch.all(a < 1) and torch.all(b < 1)
+    torch.testing.assert_close(a.detach(), b.detach())
+
+
 def test_make_adam_falls_back_to_torch_adam_for_other_dtypes_and_old_torch(monkeypatch):
     from benchsuite.ensemble import optim
 
@@ -173,6 +208,15 @@ def test_twin_critic_paths_agree():
     for e in range(4):
         torch.testing.assert_close(many[e], critic(obs, act[e]).min(dim=0).values)
     torch.testing.assert_close(critic.q1_many(obs, act)[2], critic.q1(obs, act[2]))
+
+
+@pytest.mark.parametrize("batch", [300, 100])  # one action set per chunk; two per chunk
+def test_min_q_many_in_chunks_equals_the_batched_critic(batch):
+    critic = TwinCritic(OBS, ACT, HIDDEN, seed=0)
+    obs, act = torch.randn(batch, OBS), torch.rand(3, batch, ACT) * 2 - 1
+    flat_obs = obs.repeat(3, 1)  # [3 * B, O], set by set
+    batched = critic(flat_obs, act.reshape(3 * batch, ACT)).min(dim=0).values.reshape(3, batch)
+    torch.testing.assert_close(critic.min_q_many(obs, act), batched)
 
 
 def test_critic_q1_without_param_grads():
