@@ -108,6 +108,9 @@ class Run:
     existed count as ensembles when they ever had more than one active actor."""
     algo_config: dict[str, Any] = field(default_factory=dict)
     """The algorithm's resolved config as config.yaml records it (``config:``)."""
+    plugin: str | None = None
+    """The registered algorithm the run used (config.yaml ``plugin``); differs from ``algo``
+    for an experiment file's variants, e.g. ``aeap-aggressive`` runs plugin ``aeap``."""
 
     @property
     def unfinished(self) -> bool:
@@ -175,6 +178,7 @@ def load_run(run_dir: Path, warnings: list[str]) -> Run | None:
         failure=str(summary.failure) if summary and summary.failure else None,
         ensemble=_declared_ensemble(config, metrics),
         algo_config=config["config"] if isinstance(config.get("config"), dict) else {},
+        plugin=None if config.get("plugin") is None else str(config["plugin"]),
     )
 
 

@@ -30,13 +30,29 @@ class PaperTable:
     values: dict[str, dict[str, tuple[float, float]]]
     """Task id -> paper column -> (mean, std)."""
 
-    def entry(self, task: str, method: str) -> tuple[str, float, float] | None:
-        """(paper column, mean, std) for one of our methods on a task, if the paper has it."""
-        for column, ours in self.columns.items():
-            if method in ours and column in self.values.get(task, {}):
-                mean, std = self.values[task][column]
-                return column, mean, std
+    def entry(self, task: str, *labels: str) -> tuple[str, float, float] | None:
+        """(paper column, mean, std) for the first of a method's labels that the paper has on a
+        task (the report's label, then what the run really is: ``plugin[preset]``, ``plugin``)."""
+        for label in labels:
+            for column, ours in self.columns.items():
+                if label in ours and column in self.values.get(task, {}):
+                    mean, std = self.values[task][column]
+                    return column, mean, std
         return None
+
+
+def _labels(method: str, runs: list) -> list[str]:
+    """The names a method goes by: its column label, then each run's ``plugin[preset]`` and
+    ``plugin``, so an experiment file's variant (``aeap-aggressive`` = aeap with preset
+    aggressive) finds the paper's column of the algorithm it runs."""
+    labels = [method]
+    for run in runs:
+        if run.plugin is None:
+            continue
+        if run.preset is not None:
+            labels.append(f"{run.plugin}[{run.preset}]")
+        labels.append(run.plugin)
+    return list(dict.fromkeys(labels))
 
 
 @cache
@@ -87,8 +103,8 @@ def paper_comparison_table(data: Dataset, paper: PaperTable | None = None) -> Ta
     for task in data.tasks:
         goal = data.is_goal(task)
         for method in data.methods:
-            found = paper.entry(task, method)
             runs = data.cell(task, method)
+            found = paper.entry(task, *_labels(method, runs))
             if found is None or not runs:
                 continue
             column, p_mean, p_std = found

@@ -1,0 +1,42 @@
+"""The paper's Table 2 finds an experiment file's variants by the algorithm they run.
+
+The reference study names its AEAP runs `aeap-conservative` / `aeap-aggressive` (variants of
+plugin `aeap` with presets), not `aeap[conservative]`; their rows must still meet the paper's
+AEAP(N=3) / AEAP(N=7) columns. Checked on the committed demo runs (real harness output).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from benchsuite.report.dataset import FinalRule, build_dataset
+from benchsuite.report.loader import load_results
+from benchsuite.report.paper import PaperTable, paper_comparison_table
+
+DEMO = Path(__file__).resolve().parents[2] / "results" / "reference" / "demo"
+
+
+def test_variants_meet_the_paper_column_of_their_plugin_and_preset() -> None:
+    loaded = load_results(DEMO)
+    assert {(r.algo, r.plugin, r.preset) for r in loaded.runs if r.algo.startswith("aeap")} == {
+        ("aeap-aggressive", "aeap", "aggressive"),
+        ("aeap-conservative", "aeap", "conservative"),
+    }
+    paper = PaperTable(
+        source="test",
+        budget_steps=1_000_000,
+        columns={
+            "TD3": ["td3"],
+            "AEAP(N=3)": ["aeap[conservative]"],
+            "AEAP(N=7)": ["aeap", "aeap[aggressive]"],
+        },
+        values={"Pendulum-v1": {"TD3": (-150.0, 5.0), "AEAP(N=3)": (-140.0, 4.0),
+                                "AEAP(N=7)": (-145.0, 3.0)}},
+    )
+    table = paper_comparison_table(build_dataset(loaded.runs, FinalRule("lastK", 3)), paper)
+    columns = {row.cells[1].text: row.cells[5].text for row in table.rows}
+    assert columns == {
+        "aeap-aggressive[aggressive]": "AEAP(N=7)",
+        "aeap-conservative[conservative]": "AEAP(N=3)",
+        "td3": "TD3",
+    }
