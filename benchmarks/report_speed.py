@@ -4,7 +4,9 @@ Writes the runs once into a temp dir (5 algorithms, 2 of them 5-actor ensembles,
 tasks: 6 MuJoCo, 3 Fetch, 1 bandit, x 10 seeds), then times `report_command` in this
 process for fmt md and html, figures on and off, and prints the median of 3 repetitions.
 Imports are done before timing; the last line times a cold process (`python -c`, imports
-and matplotlib's first-use costs included), as `bench report` pays them.
+and matplotlib's first-use costs included), as `bench report` pays them. The runs are written
+by `tests/support/synthetic.py` (test support, through the harness's writers), so the
+repository root goes on the import path.
 
     .venv/bin/python benchmarks/report_speed.py
 """
@@ -22,9 +24,11 @@ from pathlib import Path
 
 from rich.console import Console
 
-from benchsuite.report import report_command
-from benchsuite.report.synthetic import RunSpec, write_runs
-from benchsuite.results import RunState
+# The checkout this file belongs to: its benchsuite, and tests.support (not installed).
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from benchsuite.report import report_command  # noqa: E402
+from benchsuite.results import RunState  # noqa: E402
+from tests.support.synthetic import SyntheticRun, write_runs  # noqa: E402
 
 ALGOS = {"td3": 1, "sac": 1, "simba": 1, "gamid": 5, "aeap": 5}  # name -> actors
 TASKS = [
@@ -45,7 +49,7 @@ def _status(n: int) -> RunState | None:
     return RunState.FAILED if n % 50 == 7 else None if n % 50 == 13 else RunState.DONE
 
 
-def specs() -> list[RunSpec]:
+def specs() -> list[SyntheticRun]:
     """500 runs; one in 50 failed, one in 50 without summary, so the slow paths are timed."""
     out = []
     for a, (algo, actors) in enumerate(ALGOS.items()):
@@ -53,7 +57,7 @@ def specs() -> list[RunSpec]:
             for seed in range(SEEDS):
                 n = len(out)
                 out.append(
-                    RunSpec(
+                    SyntheticRun(
                         algo,
                         env,
                         seed,

@@ -19,7 +19,7 @@ import hashlib
 import json
 import math
 import os
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -599,6 +599,11 @@ def write_status(run_dir: Path, status: LiveStatus) -> None:
     write_json(run_dir / STATUS_FILE, status.to_json())
 
 
+def _jsonl_lines(records: Iterable[Mapping[str, Any]]) -> str:
+    """Records as JSON lines, each JSON-safe (:func:`jsonable`) and newline-terminated."""
+    return "".join(json.dumps(jsonable(record)) + "\n" for record in records)
+
+
 class JsonlSink:
     """Append-only JSON-lines file, one flushed line per record."""
 
@@ -606,9 +611,12 @@ class JsonlSink:
         self.path = path
 
     def append(self, record: Mapping[str, Any]) -> None:
-        line = json.dumps(jsonable(record)) + "\n"
+        self.extend([record])
+
+    def extend(self, records: Iterable[Mapping[str, Any]]) -> None:
+        """Append ``records`` with one flush and fsync (creates the file, even for none)."""
         with open(self.path, "a") as fh:
-            fh.write(line)
+            fh.write(_jsonl_lines(records))
             fh.flush()
             os.fsync(fh.fileno())
 
@@ -616,7 +624,7 @@ class JsonlSink:
         """Keep the first ``n_records`` complete lines (drops lines written after a checkpoint
         and a torn last line from a crash)."""
         records = list(read_jsonl(self.path))[:n_records]
-        atomic_write_text(self.path, "".join(json.dumps(r) + "\n" for r in records))
+        atomic_write_text(self.path, _jsonl_lines(records))
 
 
 def read_jsonl(path: Path, problems: list[str] | None = None) -> Iterator[dict[str, Any]]:

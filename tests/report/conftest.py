@@ -1,4 +1,5 @@
-"""Fixtures: synthetic results folders written exactly per the results schema."""
+"""Fixtures: synthetic results folders, written by the harness's own writers
+(tests/support/synthetic.py)."""
 
 from __future__ import annotations
 
@@ -6,15 +7,15 @@ from pathlib import Path
 
 import pytest
 
-from benchsuite.report.synthetic import RunSpec, write_runs
 from benchsuite.results import RunState
+from tests.support.synthetic import SyntheticRun, write_runs
 
 FAILED_RUN = "default/Hopper-v5/aeap/seed-3"
 TRUNCATED_RUN = "default/FetchPush-v4/aeap/seed-1"
 NO_SUMMARY_RUN = "default/Hopper-v5/td3/seed-3"
 
 
-def standard_specs() -> list[RunSpec]:
+def standard_specs() -> list[SyntheticRun]:
     """Two algorithms on Hopper-v4/v5, a Fetch goal task and a bandit, with damaged runs.
 
     aeap is an ensemble of 3 that beats td3 on Hopper; on the bandit only aeap runs, so the
@@ -24,22 +25,24 @@ def standard_specs() -> list[RunSpec]:
     specs = []
     for seed in range(3):
         specs += [
-            RunSpec("td3", "Hopper-v5", seed, level=3000.0),
-            RunSpec("aeap", "Hopper-v5", seed, level=3500.0, n_actors=3),
+            SyntheticRun("td3", "Hopper-v5", seed, level=3000.0),
+            SyntheticRun("aeap", "Hopper-v5", seed, level=3500.0, n_actors=3),
         ]
-    specs += [RunSpec("aeap", "Hopper-v5", 3, level=3500.0, n_actors=3, summary=RunState.FAILED),
-              RunSpec("td3", "Hopper-v5", 3, level=3000.0, summary=None)]
+    specs += [
+        SyntheticRun("aeap", "Hopper-v5", 3, level=3500.0, n_actors=3, summary=RunState.FAILED),
+        SyntheticRun("td3", "Hopper-v5", 3, level=3000.0, summary=None),
+    ]
     for seed in range(2):
         specs += [
-            RunSpec("td3", "Hopper-v4", seed, level=2000.0),
-            RunSpec("aeap", "Hopper-v4", seed, level=2500.0, n_actors=3),
-            RunSpec("td3", "FetchPush-v4", seed, family="fetch", goal=True),
-            RunSpec("aeap", "Bandit1D-v0", seed, family="bandit", level=1.0, n_actors=3,
+            SyntheticRun("td3", "Hopper-v4", seed, level=2000.0),
+            SyntheticRun("aeap", "Hopper-v4", seed, level=2500.0, n_actors=3),
+            SyntheticRun("td3", "FetchPush-v4", seed, family="fetch", goal=True),
+            SyntheticRun("aeap", "Bandit1D-v0", seed, family="bandit", level=1.0, n_actors=3,
                     bandit_actions=True),
         ]
     specs += [
-        RunSpec("aeap", "FetchPush-v4", 0, family="fetch", goal=True, n_actors=3),
-        RunSpec("aeap", "FetchPush-v4", 1, family="fetch", goal=True, n_actors=3,
+        SyntheticRun("aeap", "FetchPush-v4", 0, family="fetch", goal=True, n_actors=3),
+        SyntheticRun("aeap", "FetchPush-v4", 1, family="fetch", goal=True, n_actors=3,
                 summary=None, truncate_last_line=True),
     ]
     return specs
@@ -51,16 +54,10 @@ def damaged() -> dict[str, str]:
     return {"failed": FAILED_RUN, "truncated": TRUNCATED_RUN, "no_summary": NO_SUMMARY_RUN}
 
 
-def write_results(root: Path, specs: list[RunSpec] | None = None) -> Path:
+def write_results(root: Path, specs: list[SyntheticRun] | None = None) -> Path:
     """Write `specs` (default: `standard_specs()`) under `root`; returns `root`."""
     write_runs(root, standard_specs() if specs is None else specs)
     return root
-
-
-@pytest.fixture
-def results(tmp_path: Path) -> Path:
-    """A fresh standard synthetic results folder."""
-    return write_results(tmp_path / "results")
 
 
 @pytest.fixture(scope="module")

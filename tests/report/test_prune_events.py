@@ -21,7 +21,7 @@ from benchsuite.report.dataset import Dataset, FinalRule, build_dataset
 from benchsuite.report.figures import PRUNE_GID, PRUNE_MARKERS, active_actors_figure
 from benchsuite.report.loader import load_results
 from benchsuite.report.prune_events import RULES, prune_table, read_prune_events
-from benchsuite.report.synthetic import RunSpec, write_runs
+from tests.support.synthetic import SyntheticRun, write_runs
 
 DEMO = Path(__file__).resolve().parents[2] / "results" / "reference" / "demo"
 PRUNING = ("aeap-aggressive[aggressive]", "aeap-conservative[conservative]")
@@ -145,7 +145,7 @@ def test_figure_marks_every_event_with_its_rule_and_algorithm(demo_copy: Path) -
 
 
 def test_no_pruning_and_no_prune_events_are_said(demo_copy: Path, tmp_path: Path) -> None:
-    write_runs(tmp_path / "fixed", [RunSpec("td3", "Hopper-v5", 0)])
+    write_runs(tmp_path / "fixed", [SyntheticRun("td3", "Hopper-v5", 0)])
     none = prune_table(_data(tmp_path / "fixed"))
     assert not none.rows and "No algorithm with pruning in these runs." in none.notes
     for run in demo_copy.glob("Pendulum-v1/aeap-*/seed-*"):

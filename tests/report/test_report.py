@@ -15,7 +15,7 @@ import pytest
 from rich.console import Console
 
 from benchsuite.report import report_command
-from benchsuite.report.synthetic import RunSpec, write_runs
+from tests.support.synthetic import SyntheticRun, write_runs
 
 REPS = 200
 TABLES = ("table2", "aggregate", "improvement", "efficiency", "selection", "prune_events",
@@ -41,22 +41,24 @@ def _frame(path: Path) -> pd.DataFrame:
     return pd.read_csv(path)
 
 
-def test_md_report_prints_tables_and_warnings(results: Path, damaged: dict[str, str]) -> None:
-    status, text = _run(results, results / "report", fmt="md", figures=False)
+def test_md_report_prints_tables_and_warnings(
+    module_results: Path, damaged: dict[str, str], tmp_path: Path
+) -> None:
+    status, text = _run(module_results, tmp_path / "report", fmt="md", figures=False)
     assert status == 0
     assert "Final performance (Table 2)" in text and "Probability of improvement" in text
     assert "truncated last line" in text and damaged["truncated"] in text
     assert "no summary.json" in text
     assert "18 runs (15 done, 1 failed, 2 unfinished)" in text
-    assert {p.name for p in (results / "report").iterdir()} == {f"{t}.md" for t in TABLES}
-    md = (results / "report" / "table2.md").read_text()
+    assert {p.name for p in (tmp_path / "report").iterdir()} == {f"{t}.md" for t in TABLES}
+    md = (tmp_path / "report" / "table2.md").read_text()
     assert "mean of the last 3 evaluations" in md
-    not_done = (results / "report" / "not_done.md").read_text()
+    not_done = (tmp_path / "report" / "not_done.md").read_text()
     assert not_done.count("| failed ") == 1 and not_done.count("| unfinished ") == 2
 
 
-def test_table2_cells_counts_and_marks(results: Path, tmp_path: Path) -> None:
-    status, _ = _run(results, tmp_path, fmt="md", figures=False)
+def test_table2_cells_counts_and_marks(module_results: Path, tmp_path: Path) -> None:
+    status, _ = _run(module_results, tmp_path, fmt="md", figures=False)
     assert status == 0
     md = (tmp_path / "table2.md").read_text()
     rows = {line.split(" | ")[0].lstrip("| "): line for line in md.splitlines()}
@@ -71,8 +73,8 @@ def test_table2_cells_counts_and_marks(results: Path, tmp_path: Path) -> None:
     assert 2500 < float(v5[1].strip("*").split(" ± ")[0]) < 4000
 
 
-def test_table2_csv_is_tidy(results: Path, tmp_path: Path) -> None:
-    status, _ = _run(results, tmp_path, fmt="csv", figures=False)
+def test_table2_csv_is_tidy(module_results: Path, tmp_path: Path) -> None:
+    status, _ = _run(module_results, tmp_path, fmt="csv", figures=False)
     assert status == 0
     frame = _frame(tmp_path / "table2.csv").set_index(["task", "algorithm"])
     for column in ("mean", "std", "n", "runs", "failed", "unfinished"):
@@ -87,10 +89,10 @@ def test_table2_csv_is_tidy(results: Path, tmp_path: Path) -> None:
     assert ("Bandit1D-v0", "td3") not in frame.index  # no runs: no record
 
 
-def test_final_mode_changes_scores(results: Path, tmp_path: Path) -> None:
+def test_final_mode_changes_scores(module_results: Path, tmp_path: Path) -> None:
     scores = {}
     for mode in ("last", "best"):
-        status, _ = _run(results, tmp_path / mode, fmt="csv", final=mode, figures=False)
+        status, _ = _run(module_results, tmp_path / mode, fmt="csv", final=mode, figures=False)
         assert status == 0
         frame = _frame(tmp_path / mode / "table2.csv").set_index(["task", "algorithm"])
         scores[mode] = frame.loc[("Hopper-v4", "td3"), "mean"]
@@ -99,8 +101,8 @@ def test_final_mode_changes_scores(results: Path, tmp_path: Path) -> None:
     assert scores["best"] >= scores["last"]
 
 
-def test_aggregate_and_improvement(results: Path, tmp_path: Path) -> None:
-    status, _ = _run(results, tmp_path, fmt="csv", figures=False)
+def test_aggregate_and_improvement(module_results: Path, tmp_path: Path) -> None:
+    status, _ = _run(module_results, tmp_path, fmt="csv", figures=False)
     assert status == 0
     agg = _frame(tmp_path / "aggregate.csv").set_index("algorithm")
     assert set(agg.index) == {"aeap", "td3"}
@@ -115,9 +117,9 @@ def test_aggregate_and_improvement(results: Path, tmp_path: Path) -> None:
     assert poi["p_improvement"][0] > 0.5
 
 
-def test_chosen_pairs_and_unknown_pair(results: Path, tmp_path: Path) -> None:
+def test_chosen_pairs_and_unknown_pair(module_results: Path, tmp_path: Path) -> None:
     status, text = _run(
-        results, tmp_path, fmt="csv", figures=False, pairs=[("td3", "aeap"), ("td3", "nope")]
+        module_results, tmp_path, fmt="csv", figures=False, pairs=[("td3", "aeap"), ("td3", "nope")]
     )
     assert status == 0
     assert "pair td3:nope skipped" in text
@@ -126,8 +128,8 @@ def test_chosen_pairs_and_unknown_pair(results: Path, tmp_path: Path) -> None:
     assert poi["p_improvement"][0] < 0.5
 
 
-def test_efficiency_and_selection(results: Path, tmp_path: Path) -> None:
-    _run(results, tmp_path, fmt="csv", figures=False)
+def test_efficiency_and_selection(module_results: Path, tmp_path: Path) -> None:
+    _run(module_results, tmp_path, fmt="csv", figures=False)
     eff = _frame(tmp_path / "efficiency.csv").set_index(["task", "algorithm"])
     assert tuple(eff.loc[("Hopper-v5", "aeap"), ["runs_done", "runs"]]) == (3, 4)
     assert eff.loc[("Hopper-v5", "aeap"), "final_active_actors_mean"] == 2.0
@@ -139,8 +141,8 @@ def test_efficiency_and_selection(results: Path, tmp_path: Path) -> None:
     assert shares == sorted(shares, reverse=True) and sum(shares) == pytest.approx(1.0)
 
 
-def test_latex_has_the_table_shape(results: Path, tmp_path: Path) -> None:
-    _run(results, tmp_path, fmt="latex", figures=False)
+def test_latex_has_the_table_shape(module_results: Path, tmp_path: Path) -> None:
+    _run(module_results, tmp_path, fmt="latex", figures=False)
     tex = (tmp_path / "table2.tex").read_text()
     spec = re.search(r"\\begin\{tabular\}\{([lc]+)\}", tex)
     assert spec is not None and len(spec.group(1)) == 3  # Task + aeap + td3
@@ -178,7 +180,7 @@ def test_figures_are_png_and_pdf_that_open(html_report: Path) -> None:
 
 
 def test_single_algorithm_without_ensembles_skips_empty_figures(tmp_path: Path) -> None:
-    write_runs(tmp_path / "r", [RunSpec("td3", "Hopper-v5", s) for s in range(2)])
+    write_runs(tmp_path / "r", [SyntheticRun("td3", "Hopper-v5", s) for s in range(2)])
     status, _ = _run(tmp_path / "r", tmp_path / "out", fmt="md")
     assert status == 0
     assert {p.stem for p in (tmp_path / "out" / "figures").glob("*.png")} == {
@@ -202,15 +204,17 @@ def test_bad_results_folder_exits_2(
     assert not (tmp_path / "out").exists()
 
 
-def test_bad_arguments_exit_2(results: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert _run(results, results / "o", fmt="docx")[0] == 2
-    assert _run(results, results / "o", final="median")[0] == 2
-    assert _run(results, results / "o", last_k=0)[0] == 2
+def test_bad_arguments_exit_2(
+    module_results: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert _run(module_results, tmp_path / "o", fmt="docx")[0] == 2
+    assert _run(module_results, tmp_path / "o", final="median")[0] == 2
+    assert _run(module_results, tmp_path / "o", last_k=0)[0] == 2
     assert "unknown format" in capsys.readouterr().err
 
 
 def test_paper_table_beside_ours_labels_both_budgets(tmp_path: Path) -> None:
-    specs = [RunSpec(a, "Hopper-v5", s) for a in ("td3", "aeap") for s in range(2)]
+    specs = [SyntheticRun(a, "Hopper-v5", s) for a in ("td3", "aeap") for s in range(2)]
     write_runs(tmp_path / "r", specs)
     status, text = _run(tmp_path / "r", tmp_path / "out", fmt="csv", figures=False, paper=True)
     assert status == 0

@@ -12,9 +12,9 @@ from rich.console import Console
 
 from benchsuite.report import report_command
 from benchsuite.report.render import to_csv
-from benchsuite.report.synthetic import RunSpec, write_runs
 from benchsuite.report.tables import Row, Table
 from tests.report.conftest import standard_specs
+from tests.support.synthetic import SyntheticRun, write_runs
 
 DEMO = Path(__file__).resolve().parents[2] / "results" / "reference" / "demo"
 
@@ -52,7 +52,7 @@ def synthetic(tmp_path_factory: pytest.TempPathFactory) -> Path:
     kind is written (bandit_sensitivity needs bandit runs whose configs differ)."""
     root = tmp_path_factory.mktemp("tidy") / "results"
     bigger = [
-        RunSpec(
+        SyntheticRun(
             "aeap-n4", "Bandit1D-v0", s, family="bandit", level=1.0, n_actors=4, bandit_actions=True
         )
         for s in range(2)

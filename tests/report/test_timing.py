@@ -11,7 +11,6 @@ import pytest
 from benchsuite.report.command import report_command
 from benchsuite.report.dataset import FinalRule, build_dataset
 from benchsuite.report.loader import load_results
-from benchsuite.report.synthetic import RunSpec, run_dir
 from benchsuite.report.tables import efficiency_table
 from benchsuite.report.timing import (
     CO_RUNNER_GAP_LIMIT,
@@ -21,16 +20,22 @@ from benchsuite.report.timing import (
     unfair_reason,
 )
 from tests.report.conftest import write_results
+from tests.support.synthetic import SyntheticRun, run_dir
 
 
-def _set_conditions(root: Path, spec: RunSpec, **fields: object) -> None:
+def _set_conditions(root: Path, spec: SyntheticRun, **fields: object) -> None:
     path = run_dir(root, spec) / "summary.json"
     path.write_text(json.dumps({**json.loads(path.read_text()), **fields}))
 
 
-def _grid(root: Path, conditions: dict[str, dict]) -> Path:
-    """td3, aeap and sac x 2 seeds on Hopper-v5, each algorithm's summaries given ``conditions``."""
-    specs = [RunSpec(a, "Hopper-v5", s) for a in ("td3", "aeap", "sac") for s in range(2)]
+def _grid(root: Path, conditions: dict[str, dict], recorded: bool = True) -> Path:
+    """td3, aeap and sac x 2 seeds on Hopper-v5, each algorithm's summaries given ``conditions``;
+    ``recorded`` False: runs from before conditions were recorded, but for those given."""
+    specs = [
+        SyntheticRun(a, "Hopper-v5", s, conditions=recorded)
+        for a in ("td3", "aeap", "sac")
+        for s in range(2)
+    ]
     write_results(root, specs)
     for spec in specs:
         _set_conditions(root, spec, **conditions.get(spec.algo, {}))
@@ -69,9 +74,9 @@ def test_more_co_runners_is_marked(tmp_path: Path) -> None:
 
 
 def test_runs_without_conditions_are_not_compared(tmp_path: Path) -> None:
-    # Synthetic runs record no CPU time and no co-runners: nothing to compare, nothing marked.
+    # Only td3's runs have conditions (aeap's and sac's predate them): nothing to compare with.
     starved = {"cpu_share_mean": 0.3, "co_runners_mean": 1.0}
-    verdicts = _verdicts(_grid(tmp_path, {"td3": starved}))
+    verdicts = _verdicts(_grid(tmp_path, {"td3": starved}, recorded=False))
     assert set(verdicts.values()) == {None}
 
 
