@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+from collections.abc import Callable
 from pathlib import Path
 
 from benchsuite import registry
@@ -38,19 +39,36 @@ def test_env_plugins_sorted_by_priority_and_generic_fallback():
 
 
 def _imported_modules(path: Path) -> set[str]:
-    tree = ast.parse(path.read_text())
+    """The dotted names a module of this repository imports (``from a.b import c``: ``a.b``
+    and ``a.b.c``), relative imports resolved against its package."""
+    package = list(path.relative_to(ROOT).with_suffix("").parts[:-1])
     names: set[str] = set()
-    for node in ast.walk(tree):
+    for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.Import):
-            names.update(alias.name.split(".")[0] for alias in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names.add(node.module.split(".")[0])
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = package[: len(package) - node.level + 1] if node.level else []
+            module = ".".join([*base, *([node.module] if node.module else [])])
+            names.add(module)
+            names.update(f"{module}.{alias.name}" for alias in node.names)
     return names
 
 
-def test_benchsuite_never_imports_plugins_by_name():
-    offenders = {
-        str(path.relative_to(ROOT)): sorted(_imported_modules(path) & {"algorithms", "envs"})
+def _offenders(rule: Callable[[str], bool]) -> dict[str, list[str]]:
+    """Modules under benchsuite/ with the imported names that break ``rule``."""
+    found = {
+        str(path.relative_to(ROOT)): sorted(n for n in _imported_modules(path) if not rule(n))
         for path in (ROOT / "benchsuite").rglob("*.py")
     }
-    assert {k: v for k, v in offenders.items() if v} == {}
+    return {module: names for module, names in found.items() if names}
+
+
+def test_benchsuite_never_imports_plugins_by_name():
+    assert _offenders(lambda name: name.split(".")[0] not in {"algorithms", "envs"}) == {}
+
+
+def test_benchsuite_never_imports_test_support():
+    """Synthetic runs (tests/support/synthetic.py) are for tests and benchmarks: the product
+    reads and writes only real runs, and has no module of that name either."""
+    assert _offenders(lambda name: name.split(".")[0] != "tests" and "synthetic" not in name) == {}
+    assert list((ROOT / "benchsuite").rglob("*synthetic*")) == []
