@@ -32,10 +32,13 @@ from benchsuite.results import (
     METRICS_FILE,
     STATUS_FILE,
     SUMMARY_FILE,
+    RunState,
+    RunSummary,
     find_run_dirs,
     read_config,
     read_json,
     read_jsonl,
+    read_summary,
 )
 from tests.support.synthetic import SyntheticRun, write_run
 
@@ -79,7 +82,7 @@ class RealRun:
     config: dict[str, Any]
     metrics: list[dict[str, Any]]
     events: list[dict[str, Any]]
-    summary: dict[str, Any]
+    summary: RunSummary
 
     @property
     def label(self) -> str:
@@ -100,8 +103,8 @@ def read_runs(results: Path) -> dict[str, list[RealRun]]:
     """Every run under ``results``, by report column."""
     runs: dict[str, list[RealRun]] = defaultdict(list)
     for rdir in find_run_dirs(results):
-        summary = read_json(rdir / SUMMARY_FILE)
-        assert summary is not None and summary["status"] == "done", rdir
+        summary = read_summary(rdir)
+        assert summary is not None and summary.status is RunState.DONE, rdir
         run = RealRun(
             config=read_config(rdir) or {},
             metrics=list(read_jsonl(rdir / METRICS_FILE)),
@@ -265,9 +268,9 @@ def test_efficiency_table_and_wallclock_figure_hold_the_recorded_times(report: R
     for label, cell in runs.items():
         row = rows[label]
         assert row["Runs done"] == f"{len(cell)} of {len(cell)}"
-        assert_shown(row["Train time per run [s]"], [r.summary["time_train_s"] for r in cell])
+        assert_shown(row["Train time per run [s]"], [r.summary.time_train_s for r in cell])
         assert_shown(row["Final active actors"], [r.metrics[-1]["active_actors"] for r in cell])
-        points += [(r.summary["time_train_s"], r.final) for r in cell]
+        points += [(r.summary.time_train_s, r.final) for r in cell]
     # Fig. 7: one small dot per run at (training wall-clock, final score), plus one per mean.
     (ax,) = report.figures["return_vs_wallclock"].axes[:1]
     drawn = np.concatenate([c.get_offsets() for c in ax.collections])
