@@ -12,7 +12,7 @@ the summaries that recorded them.
 from __future__ import annotations
 
 import re
-from collections import defaultdict
+from collections import Counter, defaultdict
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,6 +26,7 @@ from matplotlib.figure import Figure
 from typer.testing import CliRunner
 
 from benchsuite import cli
+from benchsuite.report.figures import PRUNE_GID
 from benchsuite.results import (
     CONFIG_FILE,
     EVENTS_FILE,
@@ -43,7 +44,9 @@ from benchsuite.results import (
 from tests.support.synthetic import SyntheticRun, write_run
 
 DEMO = Path(__file__).resolve().parents[2] / "results" / "reference" / "demo"
-TABLES = {"table2", "aggregate", "improvement", "efficiency", "selection", "not_done"}
+TABLES = {
+    "table2", "aggregate", "improvement", "efficiency", "selection", "prune_events", "not_done"
+}
 """The tables docs/report.md promises for results without bandit runs."""
 FIGURES = {"learning_curves", "return_vs_wallclock", "active_actors", "selection_ratios"}
 """The figures it promises for results with ensembles but without bandit runs."""
@@ -258,6 +261,33 @@ def test_ensembles_get_active_actor_curves_that_follow_their_prune_events(
         np.testing.assert_array_equal(curves[label].get_xdata(), steps)
         np.testing.assert_allclose(curves[label].get_ydata(), np.mean(expected, axis=0))
     assert pruned > 0  # AEAP pruned in both sources
+
+
+def test_prune_events_of_the_files_are_counted_and_marked_per_rule(report: Report) -> None:
+    runs = report.runs
+    rows = {r["Algorithm"]: r for r in md_rows(report.out / "prune_events.md")}
+    pruning = {label for label, cell in runs.items() if "pruning" in cell[0].config["config"]}
+    assert set(rows) == pruning and pruning  # AEAP's presets; not gamid, td3, sac
+    marked = set()
+    for label in pruning:
+        events = [e for run in runs[label] for e in run.events if e["type"] == "prune"]
+        by_rule = Counter(e["rule"] for e in events)
+        row = rows[label]
+        assert int(row["Runs"]) == len(runs[label])
+        assert int(row["Runs pruned"]) == sum(any(r.events) for r in runs[label])
+        assert int(row["Performance"]) == by_rule["performance"]
+        assert int(row["Redundancy"]) == by_rule["redundancy"]
+        assert int(row["Total"]) == len(events) > 0
+        marked |= {(label, e["rule"], e["step"]) for e in events}
+    # Fig. 8: a marker per (algorithm, rule, step) with events, in the active-actor figure.
+    (ax,) = report.figures["active_actors"].axes[:1]
+    drawn = {
+        (*line.get_gid().split(":")[1:], int(step))
+        for line in ax.get_lines()
+        if (line.get_gid() or "").startswith(f"{PRUNE_GID}:")
+        for step in line.get_xdata()
+    }
+    assert drawn == marked
 
 
 def test_efficiency_table_and_wallclock_figure_hold_the_recorded_times(report: Report) -> None:
