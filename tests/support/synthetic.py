@@ -174,6 +174,7 @@ class _Ensemble:
         self.tracker.add_event(decision.to_event(step, self.tracker.active))
 
     def diagnostics(self, i: int, rng: np.random.Generator) -> dict[str, Any]:
+        """Evaluation i's ensemble keys: the tracker's, and each actor's action on request."""
         record = self.tracker.metrics()
         if self.run.bandit_actions:
             record["actor_actions"] = [
