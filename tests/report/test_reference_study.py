@@ -1,0 +1,110 @@
+"""`bench report` on the committed reference study (`results/reference/paper_study`).
+
+Real harness output from `bench run results/reference/paper_study.yaml` (every algorithm of
+the paper on Hopper-v5 and Walker2d-v5 at 50k steps), committed run by run as the study
+advances. Each check recomputes its expectation from the run files, so the test holds for
+whatever part of the study is committed: Table 2 = each done run's last-3 evaluation mean,
+the paper's columns reached by the variants, prune events per rule = events.jsonl, the CPU
+train times = the summaries.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from benchsuite import cli
+from benchsuite.results import (
+    EVENTS_FILE,
+    METRICS_FILE,
+    RunState,
+    find_run_dirs,
+    read_config,
+    read_jsonl,
+    read_summary,
+)
+
+STUDY = Path(__file__).resolve().parents[2] / "results" / "reference" / "paper_study"
+LAST_K = 3
+
+pytestmark = pytest.mark.skipif(not STUDY.is_dir(), reason="no committed reference study")
+
+
+def _label(config: dict) -> str:
+    preset = config.get("preset")
+    return config["algo"] if preset is None else f"{config['algo']}[{preset}]"
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    """The csv report of the committed study, and its runs read straight from their files."""
+    out = tmp_path_factory.mktemp("study-report")
+    args = ["report", str(STUDY), "--paper", "--clock", "cpu", "--format", "csv",
+            "--no-figures", "--out", str(out)]
+    result = CliRunner().invoke(cli.app, args)
+    assert result.exit_code == 0, result.output
+    assert "warning" not in result.output
+    runs: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    for run_dir in find_run_dirs(STUDY):
+        config = read_config(run_dir)
+        summary = read_summary(run_dir)
+        assert summary.status is RunState.DONE  # only finished runs are committed
+        assert not (run_dir / "checkpoint").exists()
+        metrics = list(read_jsonl(run_dir / METRICS_FILE))
+        events = list(read_jsonl(run_dir / EVENTS_FILE)) if (run_dir / EVENTS_FILE).exists() else []
+        runs[(config["env"], _label(config))].append(
+            {"config": config, "summary": summary, "metrics": metrics, "events": events}
+        )
+    assert runs
+    return out, runs
+
+
+def test_table2_holds_each_done_runs_last3_mean(study: tuple[Path, dict]) -> None:
+    out, runs = study
+    table = pd.read_csv(out / "table2.csv").set_index(["task", "algorithm"])
+    for (env, label), cell in runs.items():
+        finals = [np.mean([m["eval_return_mean"] for m in r["metrics"][-LAST_K:]]) for r in cell]
+        row = table.loc[(env, label)]
+        assert row["n"] == len(cell)
+        assert row["mean"] == pytest.approx(np.mean(finals))
+        assert row["std"] == pytest.approx(np.std(finals), abs=1e-9)
+
+
+def test_the_variants_meet_the_papers_aeap_columns(study: tuple[Path, dict]) -> None:
+    out, runs = study
+    paper = pd.read_csv(out / "paper_table2.csv").set_index(["task", "algorithm"])
+    expected = {"aeap[conservative]": "AEAP(N=3)", "aeap[aggressive]": "AEAP(N=7)",
+                "td3": "TD3", "sac": "SAC", "gamid": "GAMID", "pmoe": "PMOE", "simba": "SimBa"}
+    checked = 0
+    for (env, label), cell in runs.items():
+        config = cell[0]["config"]
+        key = config["plugin"] if config.get("preset") is None else (
+            f"{config['plugin']}[{config['preset']}]")
+        if key in expected:
+            assert paper.loc[(env, label), "paper_column"] == expected[key]
+            assert paper.loc[(env, label), "paper_steps"] == 1_000_000
+            checked += 1
+    assert checked
+
+
+def test_prune_events_and_cpu_times_are_the_files(study: tuple[Path, dict]) -> None:
+    out, runs = study
+    prune = pd.read_csv(out / "prune_events.csv").set_index(["task", "algorithm"])
+    efficiency = pd.read_csv(out / "efficiency.csv").set_index(["task", "algorithm"])
+    for (env, label), cell in runs.items():
+        times = [r["summary"].time_train_cpu_s for r in cell]
+        assert efficiency.loc[(env, label), "train_time_cpu_s_mean"] == pytest.approx(
+            np.mean(times))
+        if "pruning" not in cell[0]["config"]["config"]:
+            assert (env, label) not in prune.index
+            continue
+        events = [e for r in cell for e in r["events"] if e.get("type") == "prune"]
+        row = prune.loc[(env, label)]
+        for rule in ("performance", "redundancy"):
+            assert row[rule] == sum(e["rule"] == rule for e in events)
+        assert row["total"] == len(events)
