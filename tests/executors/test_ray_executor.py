@@ -19,7 +19,17 @@ from tests.conftest import TD3_PENDULUM, TINY, read_tensorboard, run_dir
 RAY = Path(sys.executable).parent / "ray"
 # A loopback-only test cluster: authentication mode stated explicitly. Left unset, Ray 2.5x
 # turns token auth on when it finds a token, and `ray start` then refuses to start without one.
-RAY_ENV = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0", "RAY_AUTH_MODE": "disabled"}
+# Ray's GCS declares a node dead after health_check_failure_threshold (5) missed checks of
+# health_check_timeout_ms (10 s) each; on a 2-core machine at load 8 (other jobs) a starved
+# raylet missed them once and the grid died with NodeDiedError. A test may not hinge on how
+# fast a process runs, so the loopback cluster allows a raylet minutes, not seconds.
+RAY_ENV = {
+    **os.environ,
+    "RAY_USAGE_STATS_ENABLED": "0",
+    "RAY_AUTH_MODE": "disabled",
+    "RAY_health_check_timeout_ms": "60000",
+    "RAY_health_check_failure_threshold": "10",
+}
 BENCH = [sys.executable, "-c", "from benchsuite.cli import main; main()"]
 
 
