@@ -49,6 +49,12 @@ def _git_commit() -> str | None:
     return out.stdout.strip() or None if out.returncode == 0 else None
 
 
+CODE_COMMIT = _git_commit()
+"""The commit of the code this process imported, read once at import (the start of a run's
+process). Read when the summary is written instead, it named whatever the checkout held by
+then: a long run whose tree moved on mid-run recorded a commit it never ran."""
+
+
 def _versions() -> dict[str, str | None]:
     found: dict[str, str | None] = {}
     for name in PACKAGES:
@@ -78,6 +84,6 @@ def fingerprint(pinned_cores: list[int] | None = None) -> dict[str, Any]:
         "cpu_affinity": affinity.current(),
         "flush_denormal": torch.tensor([1e-40]).item() == 0.0,
         "cuda": torch.cuda.is_available(),
-        "git_commit": _git_commit(),
+        "git_commit": CODE_COMMIT,
         "hostname": platform.node(),
     }

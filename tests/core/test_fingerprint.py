@@ -1,0 +1,22 @@
+"""A run's fingerprint names the commit of the code the process imported, not the checkout's
+HEAD when the summary is written (a long run's tree may move on while it trains)."""
+
+from __future__ import annotations
+
+import subprocess
+
+from benchsuite import fingerprint as fp
+
+
+def test_the_commit_is_read_at_import_not_when_the_summary_is_written(monkeypatch) -> None:
+    head = subprocess.run(
+        ["git", "rev-parse", "HEAD"], cwd=fp.Path(fp.__file__).parent, capture_output=True,
+        text=True,
+    ).stdout.strip() or None
+    assert fp.CODE_COMMIT == head  # this checkout has not moved since the import
+
+    def moved_on() -> str:
+        raise AssertionError("the commit must not be read again at summary time")
+
+    monkeypatch.setattr(fp, "_git_commit", moved_on)
+    assert fp.fingerprint()["git_commit"] == fp.CODE_COMMIT
