@@ -42,16 +42,14 @@ class PaperTable:
 
 
 def _labels(method: str, runs: list) -> list[str]:
-    """The names a method goes by: its column label, then each run's ``plugin[preset]`` and
-    ``plugin``, so an experiment file's variant (``aeap-aggressive`` = aeap with preset
-    aggressive) finds the paper's column of the algorithm it runs."""
+    """The names a method goes by: its column label, then each run's ``plugin[preset]``, so an
+    experiment file's variant (``aeap-aggressive`` = aeap with preset aggressive) finds the
+    paper's column of the configuration it runs. A variant without a preset (say aeap with
+    ``n_actors: 3``) is not the plugin's default, so it does not borrow the plugin's column."""
     labels = [method]
     for run in runs:
-        if run.plugin is None:
-            continue
-        if run.preset is not None:
+        if run.plugin is not None and run.preset is not None:
             labels.append(f"{run.plugin}[{run.preset}]")
-        labels.append(run.plugin)
     return list(dict.fromkeys(labels))
 
 

@@ -1,7 +1,7 @@
 # Fig. 8 of the paper in miniature (issue 16): AEAP's pruning dynamics over the initial
 # actor count N in {3, 5, 7} and the redundancy scale c in {0.5, 1.0, 1.5} on Walker2d-v5.
-# The paper runs 1M steps with kappa 10k (100 checks); here 30k steps with a check every 2.5k
-# after learning starts at 5k (10 checks), 2 seeds per cell. AEAP's step cost hardly grows with
+# The paper runs 1M steps with kappa 10k (100 checks); here 25k steps with a check every 2.5k
+# after learning starts at 5k (8 checks), 2 seeds per cell. AEAP's step cost hardly grows with
 # N (one actor acts and one is updated per step), so each run costs about a TD3 run.
 #   bench run results/reference/pruning_ablation.yaml --out <folder>     # resumes where it stopped
 #   bench report <folder>/pruning_ablation
@@ -9,7 +9,7 @@ experiment: pruning_ablation
 algo: [aeap-n3-c0.5, aeap-n3-c1.0, aeap-n3-c1.5, aeap-n5-c0.5, aeap-n5-c1.0, aeap-n5-c1.5, aeap-n7-c0.5, aeap-n7-c1.0, aeap-n7-c1.5]
 env: [Walker2d-v5]
 seeds: 2
-steps: 30000
+steps: 25000
 eval_every: 2500
 eval_episodes: 10
 checkpoint_every: 10000

@@ -40,3 +40,15 @@ def test_variants_meet_the_paper_column_of_their_plugin_and_preset() -> None:
         "aeap-conservative[conservative]": "AEAP(N=3)",
         "td3": "TD3",
     }
+
+
+ABLATION = DEMO.parent / "pruning_ablation"
+
+
+def test_a_variant_without_preset_does_not_borrow_the_default_column() -> None:
+    """`aeap-n3-c0.5` (aeap with n_actors 3, no preset) is not the paper's AEAP(N=7), although
+    plain `aeap` (whose defaults are the aggressive N=7 setting) is."""
+    loaded = load_results(ABLATION)
+    assert loaded.runs and all(r.plugin == "aeap" and r.preset is None for r in loaded.runs)
+    table = paper_comparison_table(build_dataset(loaded.runs, FinalRule("lastK", 3)))
+    assert table.rows == []
