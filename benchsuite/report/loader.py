@@ -18,6 +18,7 @@ import numpy as np
 
 from benchsuite.results import (
     CONDITION_KEYS,
+    EVENTS_FILE,
     GOAL_METRIC_KEYS,
     METRIC_KEYS,
     METRICS_FILE,
@@ -84,6 +85,38 @@ class Metrics:
         return None
 
 
+PRUNE_TYPE = "prune"
+
+
+@dataclass(frozen=True)
+class PruneEvent:
+    """One removal: the step of the check that removed ``actor`` and the rule that fired."""
+
+    step: int
+    rule: str
+    actor: int | None
+
+
+def read_prune_events(run_dir: Path) -> list[PruneEvent]:
+    """The prune events of the run in ``run_dir``, in step order (none without an
+    ``events.jsonl``).
+
+    Records of another type, and prune records without a numeric step, are skipped; so are a
+    torn last line (a crash mid-write) and malformed lines (``results.read_jsonl``).
+    """
+    events = []
+    for record in read_jsonl(run_dir / EVENTS_FILE):
+        if not isinstance(record, dict):
+            continue
+        step = record.get("step")
+        if record.get("type") != PRUNE_TYPE or not _is_number(step):
+            continue
+        actor = record.get("actor")
+        member = int(actor) if _is_number(actor) else None
+        events.append(PruneEvent(int(step), str(record.get("rule")), member))
+    return sorted(events, key=lambda e: e.step)
+
+
 @dataclass
 class Run:
     """One run directory, read as far as it could be."""
@@ -108,6 +141,8 @@ class Run:
     existed count as ensembles when they ever had more than one active actor."""
     algo_config: dict[str, Any] = field(default_factory=dict)
     """The algorithm's resolved config as config.yaml records it (``config:``)."""
+    prune_events: list[PruneEvent] = field(default_factory=list)
+    """The run's prune events from ``events.jsonl``, in step order (:func:`read_prune_events`)."""
     plugin: str | None = None
     """The registered algorithm the run used (config.yaml ``plugin``); differs from ``algo``
     for an experiment file's variants, e.g. ``aeap-aggressive`` runs plugin ``aeap``."""
@@ -179,6 +214,7 @@ def load_run(run_dir: Path, warnings: list[str]) -> Run | None:
         ensemble=_declared_ensemble(config, metrics),
         algo_config=config["config"] if isinstance(config.get("config"), dict) else {},
         plugin=None if config.get("plugin") is None else str(config["plugin"]),
+        prune_events=read_prune_events(run_dir),
     )
 
 

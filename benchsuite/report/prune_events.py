@@ -1,4 +1,4 @@
-"""Prune events: read from each run's ``events.jsonl`` and counted per rule (paper Fig. 9).
+"""Prune events (each run's ``events.jsonl``, read by the loader) counted per rule (paper Fig. 9).
 
 The shared pruning component (:mod:`benchsuite.ensemble.pruning`) writes one ``"type":
 "prune"`` record per removed member, with the ``step`` of the check and the ``rule`` that
@@ -22,55 +22,17 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from benchsuite.report.dataset import Dataset
-from benchsuite.report.loader import Run
+from benchsuite.report.loader import PruneEvent, Run
 from benchsuite.report.tables import DASH, Cell, Row, Scalar, Table
-from benchsuite.results import EVENTS_FILE, read_jsonl
 
 RULES: tuple[str, ...] = ("performance", "redundancy")
 """The shared pruning component's rules (``benchsuite.ensemble.pruning.Rule``), in display
 order. Spelled out, not imported: that module needs torch, which the report never loads; a
 test keeps the two equal."""
-
-PRUNE_TYPE = "prune"
-
-
-@dataclass(frozen=True)
-class PruneEvent:
-    """One removal: the step of the check that removed ``actor`` and the rule that fired."""
-
-    step: int
-    rule: str
-    actor: int | None
-
-
-def read_prune_events(run_dir: Path) -> list[PruneEvent]:
-    """The prune events of the run in ``run_dir``, in step order (none without an
-    ``events.jsonl``).
-
-    Records of another type, and prune records without a numeric step, are skipped; so are a
-    torn last line (a crash mid-write) and malformed lines (``results.read_jsonl``).
-    """
-    events = []
-    for record in read_jsonl(run_dir / EVENTS_FILE):
-        if not isinstance(record, dict):
-            continue
-        step = record.get("step")
-        if record.get("type") != PRUNE_TYPE or not _is_number(step):
-            continue
-        actor = record.get("actor")
-        member = int(actor) if _is_number(actor) else None
-        events.append(PruneEvent(int(step), str(record.get("rule")), member))
-    return sorted(events, key=lambda e: e.step)
-
-
-def _is_number(value: object) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
 
 def has_pruning(run: Run) -> bool:
     """Whether the run's config has a ``pruning`` section (the runtime's pruning hook)."""
@@ -101,7 +63,7 @@ def pruning_cells(data: Dataset) -> list[CellPrunes]:
     for task in data.tasks:
         for method in data.methods:
             runs = data.cell(task, method)
-            events = [read_prune_events(r.path) for r in runs]
+            events = [r.prune_events for r in runs]
             if any(events) or any(has_pruning(r) for r in runs):
                 found.append(CellPrunes(task, method, runs, events))
     return found

@@ -19,8 +19,8 @@ from benchsuite.ensemble.pruning import Rule
 from benchsuite.report import report_command
 from benchsuite.report.dataset import Dataset, FinalRule, build_dataset
 from benchsuite.report.figures import PRUNE_GID, PRUNE_MARKERS, active_actors_figure
-from benchsuite.report.loader import load_results
-from benchsuite.report.prune_events import RULES, prune_table, read_prune_events
+from benchsuite.report.loader import load_results, read_prune_events
+from benchsuite.report.prune_events import RULES, prune_table
 from tests.support.synthetic import SyntheticRun, write_runs
 
 DEMO = Path(__file__).resolve().parents[2] / "results" / "reference" / "demo"
