@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import os
 import platform
 import subprocess
@@ -37,7 +36,6 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
-@functools.cache
 def _git_commit() -> str | None:
     here = Path(__file__).resolve().parent
     try:
