@@ -11,7 +11,7 @@ from algorithms.gamid.config import GAMIDConfig, GAMIDPrunedConfig
 from algorithms.gamid.learner import GAMIDLearner
 from algorithms.off_policy_config import HYPERPARAMS
 from benchsuite import AlgorithmPlugin, Capabilities
-from benchsuite.offpolicy import offpolicy_builder
+from benchsuite.offpolicy import PRUNING_ABLATION_PRESETS, offpolicy_builder
 
 build_gamid = offpolicy_builder(GAMIDLearner)
 
@@ -39,12 +39,7 @@ GAMID_PRUNED_PLUGIN = AlgorithmPlugin(
     config_cls=GAMIDPrunedConfig,
     build=build_gamid,
     capabilities=CAPABILITIES,
-    presets={
-        **EPSILON_PRESETS,
-        # The paper's pruning ablation (Fig. 6 (a)): each rule alone; both is the default.
-        "performance-only": {"pruning": {"redundancy": False}},
-        "redundancy-only": {"pruning": {"performance": False}},
-    },
+    presets={**EPSILON_PRESETS, **PRUNING_ABLATION_PRESETS},
     env_overrides_file=HYPERPARAMS / "gamid.yml",
 )
 

@@ -5,7 +5,7 @@ One learner (:class:`PMOELearner`) on the shared off-policy runtime, two plugins
 AEAP paper's Fig. 6 and Fig. 14). Per-environment overrides: ``algorithms/hyperparams/pmoe.yml``
 (the Zoo's sac.yml entries, as ``sac``, so sac and pmoe run on equal terms). Presets:
 ``reference`` (the settings of the reference script ``pmoe_sac.py``, ``docs/pmoe.md``); for
-``pmoe-pruned`` also ``performance_only`` and ``redundancy_only`` (the paper's pruning
+``pmoe-pruned`` also ``performance-only`` and ``redundancy-only`` (the paper's pruning
 ablation; both rules on is the default, neither is plain ``pmoe``).
 """
 
@@ -13,7 +13,7 @@ from algorithms.off_policy_config import HYPERPARAMS
 from algorithms.pmoe.config import PMOEConfig, PMOEPrunedConfig
 from algorithms.pmoe.learner import PMOELearner
 from benchsuite import AlgorithmPlugin, Capabilities
-from benchsuite.offpolicy import offpolicy_builder
+from benchsuite.offpolicy import PRUNING_ABLATION_PRESETS, offpolicy_builder
 
 build_pmoe = offpolicy_builder(PMOELearner)
 
@@ -47,11 +47,7 @@ PMOE_PRUNED_PLUGIN = AlgorithmPlugin(
     config_cls=PMOEPrunedConfig,
     build=build_pmoe,
     capabilities=_CAPS,
-    presets={
-        "reference": REFERENCE_PRESET,
-        "performance_only": {"pruning": {"redundancy": False}},
-        "redundancy_only": {"pruning": {"performance": False}},
-    },
+    presets={"reference": REFERENCE_PRESET, **PRUNING_ABLATION_PRESETS},
     env_overrides_file=HYPERPARAMS / "pmoe.yml",
 )
 

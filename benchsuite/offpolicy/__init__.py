@@ -15,6 +15,7 @@ Nothing here names an algorithm.
 from benchsuite.offpolicy.agent import OffPolicyAgent, offpolicy_builder
 from benchsuite.offpolicy.buffer import GOAL_INPUT_KEYS, network_input, network_input_dim
 from benchsuite.offpolicy.config import (
+    PRUNING_ABLATION_PRESETS,
     HerConfig,
     OffPolicyConfig,
     PruningConfig,
@@ -33,6 +34,7 @@ __all__ = [
     "LearnerContext",
     "OffPolicyAgent",
     "OffPolicyConfig",
+    "PRUNING_ABLATION_PRESETS",
     "PruningConfig",
     "RandomStreams",
     "SACBaseConfig",

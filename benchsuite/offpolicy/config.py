@@ -11,7 +11,7 @@ default (``param(..., ge=...)``); ``bench run`` checks them before any run start
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 from benchsuite.config import param
 
@@ -75,3 +75,11 @@ class PruningConfig:
     kappa: int = param(10_000, "Environment steps between pruning checks", ge=1)
     performance: bool = param(True, "Remove the lowest-Q member when far below the best")
     redundancy: bool = param(True, "Remove the lower-Q member of the closest pair when all close")
+
+
+PRUNING_ABLATION_PRESETS: dict[str, dict[str, Any]] = {
+    "performance-only": {"pruning": {"redundancy": False}},
+    "redundancy-only": {"pruning": {"performance": False}},
+}
+"""The presets every pruned learner offers for the paper's pruning ablation (Fig. 6 (a),
+Fig. 9): each rule alone; both on is the default."""

@@ -176,9 +176,9 @@ def test_presets_and_env_overrides():
     reference = PMOE_PLUGIN.resolve_config("Hopper-v5", preset="reference")
     assert (reference.n_experts, reference.batch_size, reference.tau) == (2, 300, 0.01)
     assert reference.batch_reward_norm and reference.reward_scale == 10.0
-    perf = PMOE_PRUNED_PLUGIN.resolve_config("Hopper-v5", preset="performance_only")
+    perf = PMOE_PRUNED_PLUGIN.resolve_config("Hopper-v5", preset="performance-only")
     assert perf.pruning.performance and not perf.pruning.redundancy
-    red = PMOE_PRUNED_PLUGIN.resolve_config("Hopper-v5", preset="redundancy_only")
+    red = PMOE_PRUNED_PLUGIN.resolve_config("Hopper-v5", preset="redundancy-only")
     assert red.pruning.redundancy and not red.pruning.performance
 
 
