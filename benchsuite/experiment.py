@@ -226,8 +226,14 @@ def expand(exp: Experiment) -> list[RunSpec]:
     env_plugins = {env_id: registry.env_plugin_for(env_id) for env_id in exp.env}
     infos = {env_id: plugin.info(env_id) for env_id, plugin in env_plugins.items()}
     options = {e: p.resolve_options(exp.env_options) for e, p in env_plugins.items()}
-    unknown = sorted(set(exp.config) - set(exp.algo))
-    _expect(not unknown, f"'config' names algorithms not in the grid: {unknown}")
+    # A block for an algorithm of the file that ``--algo`` left out is unused, not a typo.
+    known = set(exp.algo) | set(exp.variants) | set(registry.algorithms())
+    unknown = sorted(set(exp.config) - known)
+    _expect(
+        not unknown,
+        f"'config' names unknown algorithms: {unknown} (not in the grid, the variants or the "
+        "registered plugins)",
+    )
     if exp.preset is not None and not any(
         exp.preset in v.plugin.presets for v in variants.values()
     ):

@@ -92,3 +92,31 @@ def test_foreign_files_in_run_folder_are_refused(bench, tmp_path):
     (rdir / "notes.txt").write_text("mine")
     result = bench("run", "--algo", "td3", "--env", "Pendulum-v1", "--out", str(tmp_path), *TINY)
     assert result.code == 2 and (rdir / "notes.txt").read_text() == "mine"
+
+
+def test_config_block_with_a_typo_is_refused(bench, tmp_path):
+    exp = tmp_path / "exp.yaml"
+    exp.write_text("algo: [td3]\nenv: [Pendulum-v1]\nconfig:\n  td33: {gamma: 0.9}\n")
+    result = bench("run", str(exp), "--out", str(tmp_path / "r"))
+    assert result.code == 2, result.err
+    assert "'config' names unknown algorithms: ['td33']" in " ".join(result.err.split())
+    assert not (tmp_path / "r").exists()
+
+
+def test_algo_filter_leaves_other_config_blocks_unused():
+    """``bench run study.yaml --algo td3`` on a file whose config block tunes another of its
+    algorithms (or a variant) runs td3 alone; the blocks are not typos (the reference study's
+    files were refused so)."""
+    from benchsuite.experiment import build_experiment, expand
+
+    file_fields = {
+        "algo": ["td3", "sac", "aeap-fast"],
+        "env": ["Pendulum-v1"],
+        "variants": {"aeap-fast": {"algo": "aeap", "preset": "aggressive"}},
+        "config": {"sac": {"gamma": 0.9}, "aeap-fast": {"pruning": {"kappa": 500}}},
+    }
+    runs = expand(build_experiment(file_fields, {"algo": ["td3"]}))
+    assert [(r.algo, r.seed) for r in runs] == [("td3", 0)]
+    assert runs[0].config["gamma"] == 0.99
+    sac = expand(build_experiment(file_fields, {"algo": ["sac"]}))
+    assert sac[0].config["gamma"] == 0.9
