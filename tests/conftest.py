@@ -129,10 +129,22 @@ def read_ensemble_run(rdir: Path, n_members: int) -> tuple[list[dict], list[dict
         assert {"active_actors", "actor_interactions", "actor_updates", "active_mask"} <= set(line)
         assert len(line["actor_interactions"]) == len(line["active_mask"]) == n_members
         assert line["active_actors"] == sum(line["active_mask"])
-    events = list(read_jsonl(rdir / "events.jsonl"))
-    assert all(e["type"] == "prune" for e in events)
+    records = list(read_jsonl(rdir / "events.jsonl"))
+    assert {e["type"] for e in records} <= {"prune", "prune_check"}
+    events = prunes(records)
+    checks = {e["step"]: e for e in records if e["type"] == "prune_check"}
+    for event in events:  # each prune comes from the check of its step
+        assert checks[event["step"]]["pruned"] == event["actor"]
+        assert checks[event["step"]]["rule"] == event["rule"]
+    assert sum(c["pruned"] is not None for c in checks.values()) == len(events)
     assert metrics[-1]["active_actors"] == n_members - len(events)
     return metrics, events
+
+
+def prunes(events: list[dict]) -> list[dict]:
+    """The ``prune`` events among ``events`` (each pruning check also records a
+    ``prune_check`` event)."""
+    return [e for e in events if e["type"] == "prune"]
 
 
 def build_on_pendulum(build: Any, config: Any, seed: int = 0) -> Any:

@@ -64,9 +64,11 @@ from benchsuite.ensemble.optim import (
 )
 from benchsuite.ensemble.polyak import soft_update_
 from benchsuite.ensemble.pruning import (
+    CheckFigures,
     PruneDecision,
     Pruner,
     PruningRules,
+    check_figures,
     decide,
     performance_threshold,
     redundancy_threshold,
@@ -75,6 +77,7 @@ from benchsuite.ensemble.temperature import Temperature
 
 __all__ = [
     "ActorEnsemble",
+    "CheckFigures",
     "EnsembleTracker",
     "FusedAdam",
     "GatedGaussianExperts",
@@ -85,6 +88,7 @@ __all__ = [
     "TD3ActorCritic",
     "TwinCritic",
     "VectorizedLinear",
+    "check_figures",
     "critic_mse",
     "decide",
     "fused_cpu_kernel_available",

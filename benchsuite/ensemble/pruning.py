@@ -6,7 +6,12 @@ Two layers, so the rule is testable on hand-made numbers and any ensemble can co
   :class:`PruneDecision` or ``None``;
 - :class:`Pruner` measures Q_i and D_ij on a replay batch through two callables the plugin
   supplies (its members' actions, its critic), applies :func:`decide`, removes the member from
-  an :class:`~benchsuite.ensemble.diagnostics.EnsembleTracker` and queues the prune event.
+  an :class:`~benchsuite.ensemble.diagnostics.EnsembleTracker` and queues the events.
+
+Every check queues one ``"prune_check"`` event (:meth:`CheckFigures.to_event`: what the rules
+looked at and what they decided, pruned or not), and a check that removes a member also one
+``"prune"`` event (:meth:`PruneDecision.to_event`). The check records say why an ensemble did
+*not* shrink: a largest pairwise distance above zeta, a Q shortfall under ``1 - xi``.
 
 The rules, for active set S (at most one removal per check, never the last member):
 
@@ -70,7 +75,7 @@ class PruneDecision:
         """The ``events.jsonl`` record of this decision."""
         return {
             "step": int(step),
-            "type": "prune",
+            "type": PRUNE_EVENT,
             "actor": int(self.member),
             "rule": self.rule,
             "q_values": {str(m): float(q) for m, q in self.q_values.items()},
@@ -80,6 +85,73 @@ class PruneDecision:
             "active_after": [int(m) for m in active_after],
             "reason": self.reason,
         }
+
+
+PRUNE_EVENT = "prune"
+"""``events.jsonl`` type of a removal."""
+CHECK_EVENT = "prune_check"
+"""``events.jsonl`` type of a check, whatever it decided."""
+
+
+@dataclass(frozen=True)
+class CheckFigures:
+    """The figures one check's rules compared with their thresholds, whatever they decided.
+
+    The performance rule fires when ``min(q_values) < performance_threshold``, the redundancy
+    rule when ``max_distance < zeta`` (if switched on).
+    """
+
+    active: tuple[int, ...]
+    """The members active at the check, by original index."""
+    q_values: dict[int, float]
+    performance_threshold: float
+    """``max Q - (1 - xi) |max Q|`` (:func:`performance_threshold`)."""
+    xi: float
+    max_distance: float
+    min_distance: float
+    zeta: float
+    performance: bool
+    redundancy: bool
+    """Whether each rule was switched on."""
+
+    def to_event(self, step: int, decision: PruneDecision | None) -> dict[str, Any]:
+        """The ``events.jsonl`` record of this check; ``pruned``/``rule`` null if none fired."""
+        return {
+            "step": int(step),
+            "type": CHECK_EVENT,
+            "active": [int(m) for m in self.active],
+            "q_values": {str(m): float(q) for m, q in self.q_values.items()},
+            "performance_threshold": float(self.performance_threshold),
+            "xi": float(self.xi),
+            "max_distance": float(self.max_distance),
+            "min_distance": float(self.min_distance),
+            "zeta": float(self.zeta),
+            "rules": {"performance": self.performance, "redundancy": self.redundancy},
+            "pruned": None if decision is None else int(decision.member),
+            "rule": None if decision is None else decision.rule,
+        }
+
+
+def check_figures(
+    q_values: Sequence[float] | np.ndarray,
+    distances: np.ndarray,
+    active: Sequence[int],
+    rules: PruningRules,
+) -> CheckFigures:
+    """What :func:`decide` compares, for ``len(active) >= 2`` members (shapes as there)."""
+    q = np.asarray(q_values, dtype=np.float64)
+    max_d, min_d, _ = _pair_stats(np.asarray(distances, dtype=np.float64))
+    return CheckFigures(
+        active=tuple(int(m) for m in active),
+        q_values={int(m): float(v) for m, v in zip(active, q, strict=True)},
+        performance_threshold=performance_threshold(float(q.max()), rules.xi),
+        xi=rules.xi,
+        max_distance=max_d,
+        min_distance=min_d,
+        zeta=rules.zeta,
+        performance=rules.performance,
+        redundancy=rules.redundancy,
+    )
 
 
 def redundancy_threshold(c: float, action_dim: int, a_max: float = 1.0) -> float:
@@ -199,10 +271,12 @@ class Pruner:
         actions_fn: ActionsFn,
         value_fn: ValueFn,
     ) -> PruneDecision | None:
-        """Measure, decide, and apply: deactivate the member in ``tracker`` and queue the event."""
+        """Measure, decide, and apply: deactivate the member in ``tracker``; queue the check's
+        event and, if a member went, its prune event."""
         active = tracker.active
         q, d = self.measure(obs, active, actions_fn, value_fn)
         decision = decide(q, d, active, self.rules)
+        tracker.add_event(check_figures(q, d, active, self.rules).to_event(step, decision))
         if decision is not None:
             tracker.deactivate(decision.member)
             tracker.add_event(decision.to_event(step, tracker.active))

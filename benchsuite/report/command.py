@@ -19,6 +19,7 @@ from benchsuite.report.figures import FigureFile, write_figures
 from benchsuite.report.loader import load_results
 from benchsuite.report.paper import paper_comparison_table
 from benchsuite.report.prune_events import prune_table
+from benchsuite.report.pruning_checks import pruning_check_tables
 from benchsuite.report.render import EXTENSIONS, FigureRef, render, to_html_page, to_rich
 from benchsuite.report.stats import FinalMode
 from benchsuite.report.tables import (
@@ -87,6 +88,7 @@ def build_tables(
         efficiency_table(data, clock),
         selection_table(data),
         prune_table(data),
+        *pruning_check_tables(data),
         not_done_table(data),
         *bandit_tables(data),
     ]
@@ -135,7 +137,8 @@ def report_command(
     """Build the report of every run under `results`; return an exit status.
 
     Writes `<table>.<ext>` for each table (table2, aggregate, improvement, efficiency,
-    selection, prune_events, not_done; with bandit runs also bandit and bandit_sensitivity;
+    selection, prune_events, not_done; with recorded pruning checks also pruning_checks; with
+    bandit runs also bandit and bandit_sensitivity;
     in fmt "csv" each table's tidy records, one number per column), figures as PNG and PDF
     under `figures/`, and for fmt "html" one self-contained `report.html`, into `out`
     (default `<results>/report/`). With fmt "md"

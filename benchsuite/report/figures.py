@@ -387,6 +387,49 @@ def active_actors(data: Dataset, out_dir: Path) -> FigureFile | None:
     return _save(fig, out_dir, "active_actors", "Active actors over steps", caption)
 
 
+def pruning_checks(data: Dataset, out_dir: Path) -> FigureFile | None:
+    """Max distance / zeta at each pruning check (the redundancy rule fires below 1), or None.
+
+    One subplot per task with recorded checks: per algorithm the median over its runs at
+    each check step (a run past its last check, at one actor, no longer counts), the range
+    over runs shaded, a filled marker where some run pruned at that check; log scale.
+    """
+    tasks = [
+        t for t in data.tasks if any(r.prune_checks for m in data.methods for r in data.cell(t, m))
+    ]
+    if not tasks:
+        return None
+    fig, axes = _subplots(len(tasks), "Pruning checks: max distance / zeta")
+    for ax, task in zip(axes, tasks, strict=True):
+        for method in data.methods:
+            checks = [c for r in data.cell(task, method) for c in r.prune_checks]
+            if not checks:
+                continue
+            steps = np.array(sorted({c.step for c in checks}))
+            at = [[c for c in checks if c.step == s] for s in steps]
+            ratios = [np.array([c.distance_ratio for c in cs]) for cs in at]
+            median = np.array([np.median(r) for r in ratios])
+            color = _color(data, method)
+            ax.plot(steps, median, color=color, lw=1.2, label=method)
+            low, high = [r.min() for r in ratios], [r.max() for r in ratios]
+            ax.fill_between(steps, low, high, color=color, alpha=0.2, lw=0)
+            pruned = np.array([any(c.rule is not None for c in cs) for cs in at])
+            ax.plot(steps[pruned], median[pruned], "o", color=color, ms=3.5)
+            ax.plot(steps[~pruned], median[~pruned], "o", mfc="white", color=color, ms=3.5)
+        ax.axhline(1.0, color="0.3", ls="--", lw=0.9)
+        ax.set_yscale("log")
+        ax.set(title=task, xlabel="env steps", ylabel="max distance / zeta")
+    _legend(fig, axes)
+    caption = (
+        "At each pruning check: the largest mean pairwise distance between the active "
+        "members' actions over zeta; the redundancy rule fires under the dashed line at 1. "
+        "Median over the runs that checked at that step, range over them shaded; filled "
+        "marker: some run pruned at that check (by either rule), open: none did. Every "
+        "check's figures: the pruning_checks table."
+    )
+    return _save(fig, out_dir, "pruning_checks", "Pruning checks", caption)
+
+
 def selection_bars(data: Dataset, out_dir: Path) -> FigureFile | None:
     """Grouped bars of mean selection ratio per actor rank, per task (Table 1 as a plot)."""
     tasks = _ensemble_tasks(data, "actor_interactions")
@@ -394,10 +437,7 @@ def selection_bars(data: Dataset, out_dir: Path) -> FigureFile | None:
         return None
     fig, axes = _subplots(len(tasks), "Actor selection ratios")
     for ax, task in zip(axes, tasks, strict=True):
-        found = [
-            (m, mean_selection(data.done_runs(task, m)))
-            for m in data.methods
-        ]
+        found = [(m, mean_selection(data.done_runs(task, m))) for m in data.methods]
         found = [(m, r) for m, r in found if r is not None]
         width = 0.8 / max(1, len(found))
         for i, (method, ratios) in enumerate(found):
@@ -496,6 +536,7 @@ def write_figures(data: Dataset, out_dir: Path, clock: Clock = "wall") -> list[F
         learning_curves,
         functools.partial(wallclock_scatter, clock=clock),
         active_actors,
+        pruning_checks,
         selection_bars,
         bandit_positions,
         bandit_visitation,

@@ -86,6 +86,10 @@ class Metrics:
 
 
 PRUNE_TYPE = "prune"
+CHECK_TYPE = "prune_check"
+"""The ``events.jsonl`` record types of a removal and of a pruning check
+(``benchsuite.ensemble.pruning.PRUNE_EVENT`` / ``CHECK_EVENT``: spelled out, not imported,
+because that module needs torch and the report never loads it; a test keeps them equal)."""
 
 
 @dataclass(frozen=True)
@@ -97,24 +101,78 @@ class PruneEvent:
     actor: int | None
 
 
-def read_prune_events(run_dir: Path) -> list[PruneEvent]:
-    """The prune events of the run in ``run_dir``, in step order (none without an
-    ``events.jsonl``).
+@dataclass(frozen=True)
+class PruneCheck:
+    """One pruning check, whatever it decided: each rule's figure against its threshold.
 
-    Records of another type, and prune records without a numeric step, are skipped; so are a
-    torn last line (a crash mid-write) and malformed lines (``results.read_jsonl``).
+    ``distance_ratio = max_distance / zeta``: the redundancy rule fires below 1.
+    ``shortfall_ratio = ((max Q - min Q) / |max Q|) / (1 - xi)``: the performance rule fires
+    above 1 (``inf`` for a shortfall with ``xi = 1`` or ``max Q = 0``).
     """
-    events = []
+
+    step: int
+    n_active: int
+    distance_ratio: float
+    shortfall_ratio: float
+    rules_on: tuple[str, ...]
+    rule: str | None
+    """The rule that removed a member at this check, or None."""
+
+
+def _shortfall_ratio(q_values: list[float], xi: float) -> float:
+    best, worst = max(q_values), min(q_values)
+    if best == worst:
+        return 0.0
+    allowed = 1.0 - xi
+    shortfall = (best - worst) / abs(best) if best != 0 else math.inf
+    return shortfall / allowed if allowed > 0 else math.inf
+
+
+def _prune_check(record: dict[str, Any]) -> PruneCheck | None:
+    """The check in ``record``, or None if a field it needs is missing or not a number."""
+    q = record.get("q_values")
+    numbers = [record.get(k) for k in ("step", "max_distance", "zeta", "xi")]
+    if not (isinstance(q, dict) and len(q) >= 2 and all(map(_is_number, [*numbers, *q.values()]))):
+        return None
+    step, max_distance, zeta, xi = (float(v) for v in numbers)
+    rules = record.get("rules") if isinstance(record.get("rules"), dict) else {}
+    rule = record.get("rule")
+    return PruneCheck(
+        step=int(step),
+        n_active=len(q),
+        distance_ratio=max_distance / zeta if zeta > 0 else math.inf,
+        shortfall_ratio=_shortfall_ratio([float(v) for v in q.values()], xi),
+        rules_on=tuple(r for r in ("performance", "redundancy") if rules.get(r, True)),
+        rule=None if rule is None else str(rule),
+    )
+
+
+def read_pruning_events(run_dir: Path) -> tuple[list[PruneEvent], list[PruneCheck]]:
+    """The prune events and pruning checks of the run in ``run_dir``, each in step order
+    (none without an ``events.jsonl``; runs written before checks were recorded have none).
+
+    Records of another type, and records without the numbers they need, are skipped; so are
+    a torn last line (a crash mid-write) and malformed lines (``results.read_jsonl``).
+    """
+    events, checks = [], []
     for record in read_jsonl(run_dir / EVENTS_FILE):
         if not isinstance(record, dict):
             continue
         step = record.get("step")
-        if record.get("type") != PRUNE_TYPE or not _is_number(step):
-            continue
-        actor = record.get("actor")
-        member = int(actor) if _is_number(actor) else None
-        events.append(PruneEvent(int(step), str(record.get("rule")), member))
-    return sorted(events, key=lambda e: e.step)
+        if record.get("type") == CHECK_TYPE:
+            check = _prune_check(record)
+            if check is not None:
+                checks.append(check)
+        elif record.get("type") == PRUNE_TYPE and _is_number(step):
+            actor = record.get("actor")
+            member = int(actor) if _is_number(actor) else None
+            events.append(PruneEvent(int(step), str(record.get("rule")), member))
+    return sorted(events, key=lambda e: e.step), sorted(checks, key=lambda c: c.step)
+
+
+def read_prune_events(run_dir: Path) -> list[PruneEvent]:
+    """The prune events of :func:`read_pruning_events`."""
+    return read_pruning_events(run_dir)[0]
 
 
 @dataclass
@@ -142,7 +200,9 @@ class Run:
     algo_config: dict[str, Any] = field(default_factory=dict)
     """The algorithm's resolved config as config.yaml records it (``config:``)."""
     prune_events: list[PruneEvent] = field(default_factory=list)
-    """The run's prune events from ``events.jsonl``, in step order (:func:`read_prune_events`)."""
+    """The run's prune events from ``events.jsonl``, in step order (:func:`read_pruning_events`)."""
+    prune_checks: list[PruneCheck] = field(default_factory=list)
+    """The run's pruning checks from ``events.jsonl``, in step order."""
     plugin: str | None = None
     """The registered algorithm the run used (config.yaml ``plugin``); differs from ``algo``
     for an experiment file's variants, e.g. ``aeap-aggressive`` runs plugin ``aeap``."""
@@ -197,6 +257,7 @@ def load_run(run_dir: Path, warnings: list[str]) -> Run | None:
         return None
     summary = _read_summary(run_dir, warnings)
     metrics = read_metrics(run_dir / METRICS_FILE, warnings)
+    prune_events, prune_checks = read_pruning_events(run_dir)
     return Run(
         path=run_dir,
         run_id=str(config.get("run_id", run_dir.name)),
@@ -214,7 +275,8 @@ def load_run(run_dir: Path, warnings: list[str]) -> Run | None:
         ensemble=_declared_ensemble(config, metrics),
         algo_config=config["config"] if isinstance(config.get("config"), dict) else {},
         plugin=None if config.get("plugin") is None else str(config["plugin"]),
-        prune_events=read_prune_events(run_dir),
+        prune_events=prune_events,
+        prune_checks=prune_checks,
     )
 
 

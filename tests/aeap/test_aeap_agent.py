@@ -14,7 +14,7 @@ from algorithms.aeap import AEAP_PLUGIN, AEAPConfig, build_aeap
 from benchsuite import BuildContext, NonFiniteLossError, checkpoint
 from benchsuite.checkpoint import HarnessState
 from benchsuite.offpolicy import OffPolicyAgent, PruningConfig
-from tests.conftest import build_on_pendulum, point_goal_task
+from tests.conftest import build_on_pendulum, point_goal_task, prunes
 
 pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
@@ -75,7 +75,7 @@ def test_pruning_happens_only_on_schedule_and_is_reported():
     assert agent.tracker.n_active == 5  # t=40 <= learning_starts=50: freeze period
     agent.learn(40)
     assert agent.tracker.n_active == 4  # one removal at t=80
-    (event,) = agent.pop_events()
+    (event,) = prunes(agent.pop_events())
     assert event["step"] == 80 and event["type"] == "prune"
     assert event["rule"] in ("performance", "redundancy")
     assert len(event["q_values"]) == 5 and event["zeta"] == pytest.approx(100.0)
@@ -85,7 +85,7 @@ def test_pruning_happens_only_on_schedule_and_is_reported():
     assert diag["active_mask"][event["actor"]] is False
     agent.learn(400)
     assert agent.tracker.n_active == 1  # never the last one
-    assert len(agent.pop_events()) == 3
+    assert len(prunes(agent.pop_events())) == 3
 
 
 def test_diagnostics_keys_and_probe_actions():

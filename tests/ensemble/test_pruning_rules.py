@@ -185,16 +185,41 @@ def test_pruner_removes_one_member_per_check_and_records_event():
     decision = pruner.check(105, obs, tracker, constant_actions(table), q_from_first_coordinate)
     assert decision is not None and decision.member == 2
     assert tracker.active == [0, 1, 3]
-    (event,) = tracker.pop_events()
+    check, event = tracker.pop_events()
+    assert check["type"] == "prune_check" and check["step"] == 105
+    assert check["active"] == [0, 1, 2, 3]
+    assert (check["pruned"], check["rule"]) == (2, "performance")
+    assert check["performance_threshold"] == pytest.approx(8.5) and check["xi"] == 0.85
+    assert check["rules"] == {"performance": True, "redundancy": True}
     assert event["step"] == 105 and event["type"] == "prune" and event["actor"] == 2
     assert event["rule"] == "performance" and event["active_after"] == [0, 1, 3]
     assert event["q_values"] == pytest.approx({"0": 10.0, "1": 2.0, "2": 1.0, "3": 9.5})
     assert event["max_distance"] == pytest.approx(0.9)
     assert event["min_distance"] == pytest.approx(0.05)
     assert event["zeta"] == 0.01
+    assert {k: check[k] for k in ("q_values", "max_distance", "min_distance", "zeta")} == {
+        k: event[k] for k in ("q_values", "max_distance", "min_distance", "zeta")
+    }
     # The next check removes the next one, member 1.
     pruner.check(110, obs, tracker, constant_actions(table), q_from_first_coordinate)
     assert tracker.active == [0, 3]
+
+
+def test_a_check_that_prunes_nothing_records_why():
+    """Both rules miss: the check event holds the figures that missed their thresholds."""
+    tracker = EnsembleTracker(3)
+    # Q 10, 9, 9.5: the 10% shortfall is under 1 - xi = 15%; the largest distance 1.0 > zeta 0.6.
+    table = {0: [1.0, 0.0], 1: [0.9, 0.8], 2: [0.95, -0.2]}
+    pruner = Pruner(PruningRules(xi=0.85, zeta=0.6), every=5, start_after=0)
+    decision = pruner.check(5, torch.zeros(4, 3), tracker, constant_actions(table),
+                            q_from_first_coordinate)
+    assert decision is None and tracker.active == [0, 1, 2]
+    (check,) = tracker.pop_events()
+    assert check["type"] == "prune_check" and check["pruned"] is None and check["rule"] is None
+    assert min(check["q_values"].values()) >= check["performance_threshold"] == pytest.approx(8.5)
+    assert check["max_distance"] == pytest.approx(math.hypot(0.05, 1.0))
+    assert check["max_distance"] >= check["zeta"] == 0.6
+    assert check["min_distance"] == pytest.approx(math.hypot(0.05, 0.2))
 
 
 def test_pruner_schedule():

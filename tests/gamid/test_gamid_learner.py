@@ -23,7 +23,7 @@ from benchsuite import BuildContext, UserError, checkpoint
 from benchsuite.checkpoint import HarnessState
 from benchsuite.ensemble import pairwise_mean_distances
 from benchsuite.offpolicy import OffPolicyAgent, PruningConfig
-from tests.conftest import build_on_pendulum, point_goal_task
+from tests.conftest import build_on_pendulum, point_goal_task, prunes
 
 pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
@@ -268,11 +268,11 @@ def test_pruned_variant_prunes_on_schedule_down_to_one_actor():
     assert agent.tracker.n_active == 5  # freeze period
     agent.learn(40)
     assert agent.tracker.n_active == 4
-    (event,) = agent.pop_events()
+    (event,) = prunes(agent.pop_events())
     assert event["step"] == 80 and event["type"] == "prune" and len(event["q_values"]) == 5
     agent.learn(300)
     assert agent.tracker.n_active == 1
-    assert len(agent.pop_events()) == 3
+    assert len(prunes(agent.pop_events())) == 3
     (survivor,) = agent.tracker.active
     spy = ForwardSpy(agent.learner.actors)
     agent.learn(20)

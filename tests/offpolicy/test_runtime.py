@@ -24,6 +24,7 @@ from benchsuite.offpolicy import (
     PruningConfig,
     RandomStreams,
 )
+from tests.conftest import prunes
 
 LOW, HIGH = np.array([-2.0, 0.0]), np.array([2.0, 10.0])
 
@@ -173,11 +174,11 @@ def test_pruning_hook_runs_only_with_a_pruning_section(with_pruning):
     agent.learn(12)
     if with_pruning:
         assert agent.tracker.active == [0]
-        (event,) = agent.pop_events()
+        (event,) = prunes(agent.pop_events())
         assert event["step"] == 6 and event["rule"] == "performance" and event["actor"] == 1
         assert agent.tracker.interactions.tolist() == [6, 2]  # t=5,6 by member 1; then 0
     else:
-        assert agent.tracker.active == [0, 1] and agent.pop_events() == []
+        assert agent.tracker.active == [0, 1] and prunes(agent.pop_events()) == []
 
 
 def test_random_streams_are_independent_by_name_and_restore():

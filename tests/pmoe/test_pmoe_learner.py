@@ -12,7 +12,7 @@ from torch.utils.flop_counter import FlopCounterMode
 from algorithms.pmoe import PMOEConfig, PMOELearner, PMOEPrunedConfig, build_pmoe
 from algorithms.pmoe.learner import best_experts
 from benchsuite.offpolicy import Batch, LearnerContext, OffPolicyAgent, PruningConfig, RandomStreams
-from tests.conftest import build_on_pendulum
+from tests.conftest import build_on_pendulum, prunes
 
 pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
@@ -168,7 +168,7 @@ def test_runtime_prunes_experts_on_schedule_and_reports_them():
     agent = pendulum_agent(config)
     agent.learn(80)
     assert agent.tracker.n_active == 3  # t=40 is in the freeze period; one removal at t=80
-    (event,) = agent.pop_events()
+    (event,) = prunes(agent.pop_events())
     assert event["step"] == 80 and event["rule"] in ("performance", "redundancy")
     assert len(event["q_values"]) == 4
     diag = agent.diagnostics()

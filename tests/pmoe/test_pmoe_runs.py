@@ -28,6 +28,7 @@ from tests.conftest import (
     build_on_pendulum,
     one_spec,
     point_goal_task,
+    prunes,
     read_ensemble_run,
     run_dir,
     untimed_metrics,
@@ -107,7 +108,7 @@ def test_same_seed_same_metrics_and_events(tmp_path):
         events = list(read_jsonl(spec.run_dir / "events.jsonl"))
         runs.append((untimed_metrics(spec.run_dir), events))
     assert runs[0] == runs[1]
-    assert len(runs[0][1]) == 3  # t = 150, 200, 250: down to one expert
+    assert len(prunes(runs[0][1])) == 3  # t = 150, 200, 250: down to one expert
 
 
 def pendulum_agent(config: PMOEPrunedConfig, seed: int = 0) -> OffPolicyAgent:

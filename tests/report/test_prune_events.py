@@ -15,8 +15,8 @@ import pytest
 from matplotlib.figure import Figure
 from rich.console import Console
 
-from benchsuite.ensemble.pruning import Rule
-from benchsuite.report import report_command
+from benchsuite.ensemble.pruning import CHECK_EVENT, PRUNE_EVENT, Rule
+from benchsuite.report import loader, report_command
 from benchsuite.report.dataset import Dataset, FinalRule, build_dataset
 from benchsuite.report.figures import PRUNE_GID, PRUNE_MARKERS, active_actors_figure
 from benchsuite.report.loader import load_results, read_prune_events
@@ -77,8 +77,35 @@ def _rewrite_events(run_dir: Path, change: typing.Callable[[list[dict]], list[di
     path.write_text("".join(json.dumps(e) + "\n" for e in change(events)))
 
 
-def test_rules_are_the_pruning_components() -> None:
+def test_rules_and_event_types_are_the_pruning_components() -> None:
     assert RULES == typing.get_args(Rule)
+    assert (loader.PRUNE_TYPE, loader.CHECK_TYPE) == (PRUNE_EVENT, CHECK_EVENT)
+
+
+def test_check_records_are_read_and_bad_ones_skipped(tmp_path: Path) -> None:
+    check = {"step": 10, "type": "prune_check", "q_values": {"0": 2.0, "1": 1.5}, "xi": 0.5,
+             "max_distance": 0.3, "zeta": 0.6, "rules": {"performance": True,
+             "redundancy": False}, "pruned": None, "rule": None}
+    lines = [
+        {**check, "step": 20},
+        check,
+        {**check, "step": 30, "q_values": {"0": 0.0, "1": -1.0}, "pruned": 1,
+         "rule": "performance"},
+        {**check, "step": 40, "xi": 1.0},
+        {**check, "step": "x"},  # not a number: skipped
+        {**check, "q_values": {"0": 1.0}},  # one member: not a check
+        {"step": 30, "type": "prune", "actor": 1, "rule": "performance"},
+    ]
+    (tmp_path / "events.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
+    events, checks = loader.read_pruning_events(tmp_path)
+    assert [(e.step, e.actor) for e in events] == [(30, 1)]
+    assert [c.step for c in checks] == [10, 20, 30, 40]
+    first = checks[0]
+    assert first.distance_ratio == pytest.approx(0.5) and first.n_active == 2
+    assert first.shortfall_ratio == pytest.approx((0.5 / 2.0) / 0.5)
+    assert first.rules_on == ("performance",) and first.rule is None
+    assert checks[2].shortfall_ratio == float("inf") and checks[2].rule == "performance"
+    assert checks[3].shortfall_ratio == float("inf")  # xi = 1: any shortfall fires
 
 
 def test_table_counts_equal_the_events_in_the_files(tmp_path: Path) -> None:

@@ -20,6 +20,7 @@ from typing import Any
 
 import matplotlib.image
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 from matplotlib.figure import Figure
@@ -85,6 +86,9 @@ class RealRun:
     config: dict[str, Any]
     metrics: list[dict[str, Any]]
     events: list[dict[str, Any]]
+    """The ``prune`` records of events.jsonl."""
+    checks: list[dict[str, Any]]
+    """The ``prune_check`` records of events.jsonl (one per pruning check)."""
     summary: RunSummary
 
     @property
@@ -111,7 +115,8 @@ def read_runs(results: Path) -> dict[str, list[RealRun]]:
         run = RealRun(
             config=read_config(rdir) or {},
             metrics=list(read_jsonl(rdir / METRICS_FILE)),
-            events=list(read_jsonl(rdir / EVENTS_FILE)),
+            events=[e for e in read_jsonl(rdir / EVENTS_FILE) if e["type"] == "prune"],
+            checks=[e for e in read_jsonl(rdir / EVENTS_FILE) if e["type"] == "prune_check"],
             summary=summary,
         )
         runs[run.label].append(run)
@@ -317,6 +322,39 @@ def _keys(records: Iterable[dict[str, Any]]) -> set[str]:
 
 
 @pytest.mark.slow
+def test_pruning_checks_table_is_the_check_records(report: Report, tmp_path: Path) -> None:
+    """Each cell of pruning_checks.csv recomputed from the prune_check records of its runs;
+    runs made before checks were recorded (the demo's) get no table and no figure."""
+    checked = {label: cell for label, cell in report.runs.items() if cell[0].checks}
+    if not checked:
+        assert not (report.out / "pruning_checks.md").exists()
+        assert "pruning_checks" not in report.figures
+        return
+    bench("report", str(report.results), "--format", "csv", "--no-figures", "--out", str(tmp_path))
+    table = pd.read_csv(tmp_path / "pruning_checks.csv").set_index("algorithm")
+    assert set(table.index) == set(checked)  # the pruning AEAP presets
+    for label, cell in checked.items():
+        checks = [c for run in cell for c in run.checks]
+        row = table.loc[label]
+        assert row["runs"] == len(cell) and row["checks"] == len(checks)
+        assert row["prunes"] == sum(c["pruned"] is not None for c in checks)
+        assert row["prunes"] == sum(len(run.events) for run in cell)
+        ratios = [c["max_distance"] / c["zeta"] for c in checks]
+        assert row["distance_ratio_median"] == pytest.approx(np.median(ratios))
+        assert row["distance_ratio_max"] == pytest.approx(max(ratios))
+        assert row["checks_under_zeta"] == sum(r < 1 for r in ratios)
+        shortfalls = [
+            (max(q) - min(q)) / abs(max(q)) / (1 - c["xi"])
+            for c in checks
+            for q in [list(c["q_values"].values())]
+        ]
+        assert row["shortfall_ratio_max"] == pytest.approx(max(shortfalls))
+        assert row["checks_over_shortfall"] == sum(r > 1 for r in shortfalls)
+    figure = report.figures["pruning_checks"]
+    lines = {line.get_label() for ax in figure.axes for line in ax.get_lines()}
+    assert set(checked) <= lines
+
+
 def test_synthetic_runs_have_the_real_runs_files_and_keys(
     tiny_results: Path, tmp_path: Path
 ) -> None:

@@ -19,7 +19,7 @@ from tests.support.synthetic import SyntheticRun, write_runs
 
 REPS = 200
 TABLES = ("table2", "aggregate", "improvement", "efficiency", "selection", "prune_events",
-          "not_done", "bandit")
+          "pruning_checks", "not_done", "bandit")
 
 
 def _run(results: Path, out: Path, **kwargs: object) -> tuple[int, str]:
@@ -159,7 +159,7 @@ def test_html_report_is_well_formed_with_embedded_pngs(html_report: Path) -> Non
     ns = {"h": "http://www.w3.org/1999/xhtml"}
     assert len(root.findall(".//h:table", ns)) == len(TABLES)
     images = root.findall(".//h:img", ns)
-    assert len(images) == 5  # curves, scatter, active actors, selection, bandit
+    assert len(images) == 6  # curves, scatter, active actors, pruning checks, selection, bandit
     for img in images:
         src = img.get("src", "")
         assert src.startswith("data:image/png;base64,")
@@ -170,8 +170,8 @@ def test_html_report_is_well_formed_with_embedded_pngs(html_report: Path) -> Non
 
 def test_figures_are_png_and_pdf_that_open(html_report: Path) -> None:
     figures = html_report / "figures"
-    names = {"learning_curves", "return_vs_wallclock", "active_actors", "selection_ratios",
-             "bandit_positions"}
+    names = {"learning_curves", "return_vs_wallclock", "active_actors", "pruning_checks",
+             "selection_ratios", "bandit_positions"}
     assert {p.stem for p in figures.glob("*.png")} == names
     for name in names:
         image = matplotlib.image.imread(figures / f"{name}.png")

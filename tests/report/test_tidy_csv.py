@@ -19,6 +19,7 @@ from tests.support.synthetic import SyntheticRun, write_runs
 DEMO = Path(__file__).resolve().parents[2] / "results" / "reference" / "demo"
 
 LABEL_COLUMNS = {
+    "rules",  # pruning_checks: the rules switched on
     "family",
     "task",
     "algorithm",
@@ -70,6 +71,7 @@ def test_every_csv_is_tidy(source: str, synthetic: Path, tmp_path: Path) -> None
     assert written == expected  # every table the report writes gets a tidy CSV
     if source == "synthetic":
         assert {"bandit", "bandit_sensitivity", "paper_table2", "prune_events"} <= written
+        assert "pruning_checks" in written
     for name in sorted(written):
         frame = pd.read_csv(out / f"{name}.csv")
         assert len(frame.columns) == len(set(frame.columns)), name

@@ -10,7 +10,8 @@ function the harness writes it with, so the files cannot drift from the real sch
   them);
 - ``metrics.jsonl`` and ``events.jsonl``: :class:`benchsuite.results.JsonlSink`; ensemble
   diagnostics from :class:`benchsuite.ensemble.EnsembleTracker`, prune events from
-  :func:`benchsuite.ensemble.pruning.decide` and ``PruneDecision.to_event``; the run's
+  :func:`benchsuite.ensemble.pruning.decide` and ``PruneDecision.to_event`` (with the check's
+  own ``check_figures(...).to_event``, as the Pruner writes); the run's
   conditions summarised by :func:`benchsuite.conditions.summarise`;
 - ``summary.json`` and ``status.json``: :func:`benchsuite.results.write_summary` and
   ``write_status`` on the schema's ``RunSummary`` and ``LiveStatus`` records, with the real
@@ -33,7 +34,7 @@ import numpy as np
 
 from benchsuite import conditions
 from benchsuite.ensemble import EnsembleTracker
-from benchsuite.ensemble.pruning import PruningRules, decide
+from benchsuite.ensemble.pruning import PruningRules, check_figures, decide
 from benchsuite.fingerprint import fingerprint
 from benchsuite.plugins import Capabilities, EnvInfo
 from benchsuite.results import (
@@ -168,8 +169,11 @@ class _Ensemble:
         q_values = 1.2 - 0.01 * np.arange(n)  # within xi of the best: no performance prune
         distances = np.full((n, n), PRUNE_ZETA / 2)
         distances[n - 2, n - 1] = distances[n - 1, n - 2] = 0.1  # closest pair: the last two
-        decision = decide(q_values, distances, active, PruningRules(xi=0.85, zeta=PRUNE_ZETA))
+        rules = PruningRules(xi=0.85, zeta=PRUNE_ZETA)
+        decision = decide(q_values, distances, active, rules)
         assert decision is not None and decision.member == active[-1]
+        check = check_figures(q_values, distances, active, rules)
+        self.tracker.add_event(check.to_event(step, decision))
         self.tracker.deactivate(decision.member)
         self.tracker.add_event(decision.to_event(step, self.tracker.active))
 
