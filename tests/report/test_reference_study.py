@@ -108,3 +108,24 @@ def test_prune_events_and_cpu_times_are_the_files(study: tuple[Path, dict]) -> N
         for rule in ("performance", "redundancy"):
             assert row[rule] == sum(e["rule"] == rule for e in events)
         assert row["total"] == len(events)
+
+
+def test_pruning_checks_are_the_files(study: tuple[Path, dict]) -> None:
+    """Runs made since checks are recorded: pruning_checks.csv counts their records; the
+    study's older runs have prune events only and no row."""
+    out, runs = study
+    checks = {
+        key: [e for r in cell for e in r["events"] if e.get("type") == "prune_check"]
+        for key, cell in runs.items()
+    }
+    checked = {key: found for key, found in checks.items() if found}
+    if not checked:
+        assert not (out / "pruning_checks.csv").exists()
+        return
+    table = pd.read_csv(out / "pruning_checks.csv").set_index(["task", "algorithm"])
+    assert set(table.index) == set(checked)
+    for key, found in checked.items():
+        assert table.loc[key, "checks"] == len(found)
+        assert table.loc[key, "prunes"] == sum(e["pruned"] is not None for e in found)
+        ratios = [e["max_distance"] / e["zeta"] for e in found]
+        assert table.loc[key, "checks_under_zeta"] == sum(r < 1 for r in ratios)
