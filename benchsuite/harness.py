@@ -116,7 +116,7 @@ def _logger(spec: RunSpec) -> logging.Logger:
     return log
 
 
-class Run:
+class ActiveRun:
     """The state of one run while it executes (see :func:`execute`).
 
     ``pinned_cores`` and ``exclusive`` say how the executor placed it (recorded in the summary).
@@ -401,13 +401,13 @@ def execute(
         stop.clear()
         if handle_signals:
             stop.install_handlers()
-        run = Run(spec, pinned, exclusive)
+        run = ActiveRun(spec, pinned, exclusive)
         restart_if_damaged = _failed_with_damaged_checkpoints(run)
         (spec.run_dir / SUMMARY_FILE).unlink(missing_ok=True)
         return _execute_locked(run, threads, stop, restart_if_damaged)
 
 
-def _failed_with_damaged_checkpoints(run: Run) -> bool:
+def _failed_with_damaged_checkpoints(run: ActiveRun) -> bool:
     """Whether the run's previous attempt failed with every checkpoint damaged (a retry then
     restarts it from step 0). An unreadable old summary says nothing: noted, and replaced."""
     try:
@@ -420,7 +420,7 @@ def _failed_with_damaged_checkpoints(run: Run) -> bool:
 
 
 def _execute_locked(
-    run: Run, threads: int, stop: StopRequest, restart_if_damaged: bool = False
+    run: ActiveRun, threads: int, stop: StopRequest, restart_if_damaged: bool = False
 ) -> RunSummary:
     spec = run.spec
     started = time.perf_counter()

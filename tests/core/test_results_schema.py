@@ -230,7 +230,7 @@ def test_every_state_written_is_a_run_state_that_bench_status_counts(
         raise RuntimeError("boom")
 
     with monkeypatch.context() as patch:
-        patch.setattr(harness.Run, "train_chunk", fail_in_training)
+        patch.setattr(harness.ActiveRun, "train_chunk", fail_in_training)
         assert harness.execute(raised).failure.kind is FailureKind.EXCEPTION
     assert seen_running[0] is not None and seen_running[0].state is RunState.RUNNING
     with monkeypatch.context() as patch:

@@ -75,7 +75,7 @@ def test_option_is_not_part_of_the_run_id(tmp_path):
 
 def test_killed_run_resumes_without_doubled_or_lost_points(tmp_path, monkeypatch):
     spec = one_spec(tmp_path, **RUN_FIELDS, tensorboard=True)
-    log_and_record = harness.Run.evaluate_and_log
+    log_and_record = harness.ActiveRun.evaluate_and_log
 
     def die_after_300(run, interval, started):
         record = log_and_record(run, interval, started)
@@ -83,7 +83,7 @@ def test_killed_run_resumes_without_doubled_or_lost_points(tmp_path, monkeypatch
             raise Killed
         return record
 
-    monkeypatch.setattr(harness.Run, "evaluate_and_log", die_after_300)
+    monkeypatch.setattr(harness.ActiveRun, "evaluate_and_log", die_after_300)
     with pytest.raises(Killed):
         harness.execute(spec)
     before_death = read_tensorboard(spec.run_dir)["eval_return_mean"]

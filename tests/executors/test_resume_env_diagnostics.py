@@ -43,17 +43,17 @@ def test_diversity_counts_continue_after_resume(tmp_path, algo):
     assert harness.execute(reference).status == "done"
 
     resumed = _spec(tmp_path / "b", algo)
-    original = harness.Run.evaluate_and_log
+    original = harness.ActiveRun.evaluate_and_log
 
     def stop_after_first_eval(self, *args, **kwargs):  # an interruption after step 1000
         record = original(self, *args, **kwargs)
         request_stop(self.dir)
         return record
 
-    harness.Run.evaluate_and_log = stop_after_first_eval
+    harness.ActiveRun.evaluate_and_log = stop_after_first_eval
     try:
         assert harness.execute(resumed).status == "interrupted"
     finally:
-        harness.Run.evaluate_and_log = original
+        harness.ActiveRun.evaluate_and_log = original
     assert harness.execute(resumed).status == "done"
     assert _diversity(resumed) == _diversity(reference)

@@ -77,6 +77,12 @@ def _rewrite_events(run_dir: Path, change: typing.Callable[[list[dict]], list[di
     path.write_text("".join(json.dumps(e) + "\n" for e in change(events)))
 
 
+def _first_prune_by_performance(events: list[dict]) -> list[dict]:
+    """The first prune event's rule made ``performance`` (its check record left as it is)."""
+    first = next(i for i, e in enumerate(events) if e["type"] == "prune")
+    return [{**e, "rule": "performance"} if i == first else e for i, e in enumerate(events)]
+
+
 def test_rules_and_event_types_are_the_pruning_components() -> None:
     assert RULES == typing.get_args(Rule)
     assert (loader.PRUNE_TYPE, loader.CHECK_TYPE) == (PRUNE_EVENT, CHECK_EVENT)
@@ -131,7 +137,7 @@ def test_table_counts_equal_the_events_in_the_files(tmp_path: Path) -> None:
 
 def test_first_prune_step_and_both_rules(demo_copy: Path) -> None:
     seed0 = demo_copy / "Pendulum-v1" / "aeap-conservative" / "seed-0"
-    _rewrite_events(seed0, lambda ev: [{**ev[0], "rule": "performance"}, *ev[1:]])
+    _rewrite_events(seed0, _first_prune_by_performance)
     _rewrite_events(
         seed0.parent / "seed-1", lambda ev: [{**e, "step": e["step"] + 500} for e in ev]
     )
@@ -145,7 +151,7 @@ def test_first_prune_step_and_both_rules(demo_copy: Path) -> None:
 
 def test_figure_marks_every_event_with_its_rule_and_algorithm(demo_copy: Path) -> None:
     run = demo_copy / "Pendulum-v1" / "aeap-conservative" / "seed-0"
-    _rewrite_events(run, lambda ev: [{**ev[0], "rule": "performance"}, *ev[1:]])
+    _rewrite_events(run, _first_prune_by_performance)
     data = _data(demo_copy)
     fig = active_actors_figure(data)
     assert fig is not None

@@ -219,7 +219,7 @@ def _record(run: SyntheticRun, i: int, rng: np.random.Generator) -> dict[str, An
 
 
 def _summary(spec: RunSpec, run: SyntheticRun, records: list[dict[str, Any]]) -> RunSummary:
-    """What ``harness.Run.summary`` records, from the synthetic evaluations."""
+    """What ``harness.ActiveRun.summary`` records, from the synthetic evaluations."""
     assert run.summary is not None
     last = records[-1] if records else {}
     returns = [r["eval_return_mean"] for r in records]
@@ -249,7 +249,7 @@ def _summary(spec: RunSpec, run: SyntheticRun, records: list[dict[str, Any]]) ->
 
 
 def _status(spec: RunSpec, run: SyntheticRun, records: list[dict[str, Any]]) -> LiveStatus:
-    """What ``harness.Run.write_status`` records last: the state the run ended in, or
+    """What ``harness.ActiveRun.write_status`` records last: the state the run ended in, or
     running for one that left no summary."""
     last = records[-1] if records else {}
     return LiveStatus(
