@@ -24,7 +24,13 @@ What it checks (each a function in :data:`CHECKS`, run on a cheap task with a ti
   exactly (deterministic actions and diagnostics), with the global RNG states restored as the
   harness does;
 - ``goal_task`` (plugins declaring ``goal_conditioned``): the agent trains on a goal task
-  (dict observations, HER) and acts there.
+  (dict observations, HER) and acts there;
+- ``learns``: on :class:`TargetEnv` (observe a target in the plane, act, reward -10 times the
+  distance; one-step episodes) the deterministic policy ends within :data:`LEARN_MAX_DISTANCE`
+  of the target on average after :data:`LEARN_STEPS` steps, where acting 0 scores 0.53. It
+  catches what the contract checks cannot: a sign error, a loss that never reaches the
+  actor, acting with the wrong member. Every registered algorithm gets there in 3,000 steps
+  (0.005 to 0.05); it is the slowest check (3 to 20 CPU-seconds).
 
 Configs: each run applies :data:`TINY_CONFIG` (the keys the plugin's config has) and then the
 caller's ``overrides``, so a plugin with extra heavy keys passes its own small values.
@@ -56,6 +62,12 @@ TINY_CONFIG: dict[str, Any] = {
 }
 """Applied where the plugin's config has the key: a few seconds per check on one CPU core."""
 
+LEARN_CONFIG: dict[str, Any] = {"net_arch": [32, 32], "batch_size": 32, "buffer_size": 5_000}
+"""``learns`` applies these over :data:`TINY_CONFIG` (16-unit networks learn too slowly)."""
+LEARN_STEPS = 3_000
+LEARN_MAX_DISTANCE = 0.2
+"""``learns`` passes below this mean distance to the target (acting 0: 0.53; random: 0.75)."""
+
 DEFAULT_ENV = "Pendulum-v1"
 WARMUP_STEPS = 60
 """Steps before a check's measurement: past ``TINY_CONFIG``'s learning start."""
@@ -74,10 +86,16 @@ class Setup:
     overrides: Mapping[str, Any]
 
     def config(self) -> Any:
+        """The config on the setup's env: :data:`TINY_CONFIG`, then the caller's overrides."""
+        return self.config_for(self.env_id, {})
+
+    def config_for(self, env_id: str, extra: Mapping[str, Any]) -> Any:
+        """The config on ``env_id`` with ``extra`` over :data:`TINY_CONFIG`, then the caller's
+        overrides (``env_id`` may be one of the kit's own tasks, which no env plugin makes)."""
         keys = set(valid_keys(self.plugin.config_cls))
-        tiny = {k: v for k, v in TINY_CONFIG.items() if k in keys}
+        tiny = {k: v for k, v in {**TINY_CONFIG, **extra}.items() if k in keys}
         values = [("conformance kit", tiny), ("caller overrides", dict(self.overrides))]
-        return self.plugin.resolve_config(self.env_id, None, values)
+        return self.plugin.resolve_config(env_id, None, values)
 
     def build(self, seed: int = 0) -> Agent:
         """The agent as the harness builds it: env made and seeded by its plugin, then build."""
@@ -225,6 +243,36 @@ def check_goal_task(setup: Setup) -> None:
         _fail("goal_task", f"act() on a goal task returned shape {action.shape}")
 
 
+def mean_distance_to_target(agent: Agent, n: int = 64, seed: int = 99) -> float:
+    """Mean distance between the deterministic action and the target over ``n`` fixed
+    targets of :class:`TargetEnv`."""
+    targets = np.random.default_rng(seed).uniform(-TARGET_RANGE, TARGET_RANGE, (n, 2))
+    actions = [np.asarray(agent.act(t.astype(np.float32), deterministic=True)) for t in targets]
+    return float(np.mean(np.linalg.norm(np.asarray(actions) - targets, axis=1)))
+
+
+def target_agent(setup: Setup, reward_scale: float = 10.0, seed: int = 0) -> Agent:
+    """An agent of ``setup``'s plugin on :class:`TargetEnv` with :data:`LEARN_CONFIG`."""
+    env = TargetEnv(reward_scale)
+    env.reset(seed=seed)
+    checkpoint.seed_everything(seed)
+    config = setup.config_for(TARGET_INFO.env_id, LEARN_CONFIG)
+    return setup.plugin.build(config, env, BuildContext(env_info=TARGET_INFO, seed=seed))
+
+
+def check_learns(setup: Setup) -> None:
+    agent = target_agent(setup)
+    agent.learn(LEARN_STEPS)
+    distance = mean_distance_to_target(agent)
+    if not distance < LEARN_MAX_DISTANCE:
+        _fail(
+            "learns",
+            f"after {LEARN_STEPS} steps on the target task the deterministic policy is "
+            f"{distance:.3f} from the target on average (needs < {LEARN_MAX_DISTANCE}; "
+            "acting 0 scores 0.53, the registered algorithms 0.005 to 0.05)",
+        )
+
+
 CHECKS: dict[str, Callable[[Setup], None]] = {
     "surface": check_surface,
     "learn_advances_exactly": check_learn_advances_exactly,
@@ -232,6 +280,7 @@ CHECKS: dict[str, Callable[[Setup], None]] = {
     "deterministic": check_deterministic,
     "resume_exact": check_resume_exact,
     "goal_task": check_goal_task,
+    "learns": check_learns,
 }
 
 
@@ -316,4 +365,47 @@ POINT_GOAL_INFO = EnvInfo(
     max_episode_steps=10,
     goal_conditioned=True,
     obs_dim=6,
+)
+
+
+# -- a tiny task every algorithm must learn ---------------------------------------------
+TARGET_RANGE = 0.8
+
+
+class TargetEnv(gym.Env):
+    """One-step episodes: observe a target t in [-0.8, 0.8]^2, act a in [-1, 1]^2, reward
+    ``-reward_scale * ||a - t||``, then the episode ends.
+
+    The best policy is a = t: the critic must learn how the reward depends on state and
+    action, the actor must follow its gradient. ``reward_scale`` 10 is about the per-step
+    reward scale of Pendulum and the MuJoCo tasks.
+    """
+
+    def __init__(self, reward_scale: float = 10.0) -> None:
+        self.observation_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.reward_scale = reward_scale
+        self.target = np.zeros(2, np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.target = self.np_random.uniform(-TARGET_RANGE, TARGET_RANGE, 2).astype(np.float32)
+        return self.target.copy(), {}
+
+    def step(self, action: np.ndarray):
+        distance = float(np.linalg.norm(np.asarray(action, np.float32) - self.target))
+        return self.target.copy(), -self.reward_scale * distance, True, False, {}
+
+
+TARGET_INFO = EnvInfo(
+    env_id="Target-v0",
+    family="other",
+    task="Target",
+    version="v0",
+    action_kind="box",
+    action_dim=2,
+    action_low=(-1.0, -1.0),
+    action_high=(1.0, 1.0),
+    max_episode_steps=1,
+    obs_dim=2,
 )

@@ -11,14 +11,17 @@ from benchsuite.testing import CHECKS, ConformanceError, check_plugin, run_check
 from tests.conftest import box_algorithms
 
 
-@pytest.mark.parametrize("check", list(CHECKS))
+@pytest.mark.parametrize(
+    "check",
+    [pytest.param(c, marks=pytest.mark.slow) if c == "learns" else c for c in CHECKS],
+)
 @pytest.mark.parametrize("name", box_algorithms())
 def test_registered_plugin_conforms(name, check):
     run_check(registry.algorithm(name), check)
 
 
-class _CountsOneStepTooFew:
-    """Wraps an agent and loses a step per ``learn`` call (a classic chunking bug)."""
+class _Wrapped:
+    """Wraps an agent, passing everything through; subclasses break one thing."""
 
     def __init__(self, agent):
         self._agent = agent
@@ -33,6 +36,10 @@ class _CountsOneStepTooFew:
     @property
     def train_env(self):
         return self._agent.train_env
+
+
+class _CountsOneStepTooFew(_Wrapped):
+    """Loses a step per ``learn`` call (a classic chunking bug)."""
 
     def learn(self, n):
         self._agent.learn(max(n - 1, 0))
@@ -58,3 +65,20 @@ def test_the_kit_catches_a_plugin_that_does_not_resume_exactly():
     broken = dataclasses.replace(aeap, name="forgetful", build=build_forgetful)
     with pytest.raises(ConformanceError, match=r"\[resume_exact\]"):
         check_plugin(broken)
+
+
+class _ActsBackwards(_Wrapped):
+    """Returns the opposite of the agent's action (a sign error in acting)."""
+
+    def act(self, obs, deterministic=True):
+        return -self._agent.act(obs, deterministic)
+
+
+@pytest.mark.slow
+def test_the_kit_catches_a_plugin_that_does_not_learn():
+    td3 = registry.algorithm("td3")
+    broken = dataclasses.replace(
+        td3, name="backwards", build=lambda c, e, x: _ActsBackwards(td3.build(c, e, x))
+    )
+    with pytest.raises(ConformanceError, match=r"\[learns\] after 3000 steps on the target task"):
+        run_check(broken, "learns")

@@ -19,10 +19,11 @@ from algorithms.gamid import (
 )
 from algorithms.gamid.diversity import kernel_diversity, reference_diversity
 from algorithms.gamid.learner import scheduled_epsilon
-from benchsuite import BuildContext, UserError, checkpoint
+from benchsuite import BuildContext, UserError, checkpoint, registry
 from benchsuite.checkpoint import HarnessState
 from benchsuite.ensemble import pairwise_mean_distances
 from benchsuite.offpolicy import OffPolicyAgent, PruningConfig
+from benchsuite.testing import Setup, mean_distance_to_target, target_agent
 from tests.conftest import build_on_pendulum, point_goal_task, prunes
 
 pytestmark = pytest.mark.usefixtures("one_torch_thread")
@@ -361,3 +362,29 @@ def test_defaults_and_env_overrides():
         [512, 512, 512], 2048, 0.95, 0.2
     )
     assert (fetch.pruning.xi, fetch.pruning.kappa) == (0.85, 10_000)
+
+
+@pytest.mark.slow
+def test_kernel_diversity_outweighs_a_small_reward_and_pins_the_actors_to_the_bounds():
+    """A property of the specified kernel term, kept visible (docs/gamid.md, "Reward scale").
+
+    Without the j = i term, log sum_{j != i} exp(-d^2 / 2 sigma^2) is a soft minimum of
+    -d^2 / 2 sigma^2: the closest pair is always pushed apart with a force that grows with its
+    distance (about T d / sigma^2), whatever the reward. On the conformance kit's target task
+    with rewards of -1 x distance the DPG gradient is smaller than that; the actors are driven
+    to the edges of the action box, where tanh saturates, and stop following the state.
+    With rewards of -10 x distance (the kit's `learns` check), or without the term, GAMID
+    learns the task.
+    """
+    setup = Setup(registry.algorithm("gamid"), "Pendulum-v1", {})
+    agent = target_agent(setup, reward_scale=1.0)
+    agent.learn(2000)
+    assert mean_distance_to_target(agent) > 0.4  # acting 0 scores 0.53
+    probes = torch.tensor([[0.3, -0.2], [-0.5, 0.6], [0.0, 0.0]])
+    actions = agent.learner.member_actions(probes, agent.tracker.active).detach()  # [E, 3, 2]
+    pinned = (actions.abs().amax(dim=-1) > 0.95).all(dim=1)  # [E]: at a bound at every probe
+    assert int(pinned.sum()) >= 4  # of 5 (the fifth sits between them)
+    no_diversity = Setup(registry.algorithm("gamid"), "Pendulum-v1", {"diversity_weight": 0.0})
+    learner = target_agent(no_diversity, reward_scale=1.0)
+    learner.learn(2000)
+    assert mean_distance_to_target(learner) < 0.1
