@@ -8,7 +8,8 @@ of its deterministic policy to 64 fixed targets every ``--every`` steps (acting 
 docs/pmoe.md "Small rewards" come from it:
 
     .venv/bin/python benchmarks/target_task.py --algo gamid,sac --scale 1 --steps 2000
-    .venv/bin/python benchmarks/target_task.py --algo pmoe --scale 1 --set batch_size=16 --steps 5000
+    .venv/bin/python benchmarks/target_task.py --algo pmoe --scale 1 --set batch_size=16 \
+        --steps 5000
     .venv/bin/python benchmarks/target_task.py --algo pmoe --scale 1 --set n_experts=1
 """
 
