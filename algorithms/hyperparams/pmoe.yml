@@ -22,3 +22,12 @@ Fetch*:
   batch_size: 2048
   buffer_size: 1000000
   learning_starts: 1000
+
+# FetchReach has its own Zoo entries, much lighter than the Push/Slide/PickAndPlace block
+# above: sac.yml / tqc.yml FetchReach-v1 (batch 256, gamma 0.95, lr 1e-3, learning_starts 1000,
+# buffer 1e6, net [64, 64], SB3's default tau 0.005). With the Push block one update costs
+# tens of times more. Later in the file than Fetch*, so it wins for FetchReach.
+FetchReach-v*:
+  net_arch: [64, 64]
+  tau: 0.005
+  batch_size: 256

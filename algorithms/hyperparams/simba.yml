@@ -34,6 +34,9 @@ Pendulum-v1:
 # Fetch (gymnasium-robotics v4, HER with our HerConfig defaults: strategy future, 4 goals),
 # 50-step episodes: L/5 = 10 -> 9/10 = 0.9, raised to the heuristic's floor 0.95 (which is also
 # the Zoo's Fetch discount). The reference has no Fetch settings; the AEAP paper ran SimBa there
-# with HER and Table 4's hyperparameters, so the rest stays at the SimBa defaults.
+# with HER and Table 4's hyperparameters, so the rest stays at the SimBa defaults, but for
+# learning_starts: 1000 (20 episodes), as every other algorithm's Fetch block (the Zoo's
+# Fetch entries); SimBa's 5000 would leave a 10k-step FetchReach run half its budget.
 Fetch*:
   gamma: 0.95
+  learning_starts: 1000

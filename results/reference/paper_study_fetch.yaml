@@ -1,8 +1,9 @@
 # The goal-task half of the reference study (issue 16): every algorithm (all declare goal
 # support) on FetchReach-v4 with HER, 3 seeds, 10k steps (FetchReach is solved within a few
 # thousand steps with HER; the paper's Fetch rows are Push/Slide/PickAndPlace at 1M, out of
-# reach on 2 cores). Per-algorithm Fetch blocks (Zoo: net [512]*3, batch 2048, gamma 0.95,
-# learning_starts 1000) come from each plugin's overrides file.
+# reach on 2 cores). Per-algorithm FetchReach blocks (the Zoo's FetchReach entries: batch 256,
+# gamma 0.95, lr 1e-3, learning_starts 1000, nets [64, 64] for sac/pmoe and [400, 300] for the
+# TD3-based; not the Push block's batch 2048 and [512]*3) come from each plugin's overrides file.
 #   bench run results/reference/paper_study_fetch.yaml --out <folder>
 experiment: paper_study_fetch
 algo: [td3, sac, aeap-conservative, aeap-aggressive, gamid, gamid-pruned, pmoe, pmoe-pruned, simba]

@@ -102,3 +102,18 @@ def test_zoo_her_hyperparameters_are_the_fetch_defaults(algo):
     assert (config.gamma, config.learning_rate, config.tau) == (0.95, 1e-3, 0.05)
     assert (config.batch_size, config.buffer_size, config.learning_starts) == (2048, 10**6, 1000)
     assert (config.her.n_sampled_goal, config.her.goal_selection_strategy) == (4, "future")
+
+
+@pytest.mark.parametrize(
+    "algo, net", [("td3", [400, 300]), ("aeap", [400, 300]), ("gamid", [400, 300]),
+                  ("sac", [64, 64]), ("pmoe", [64, 64])],
+)
+def test_fetch_reach_gets_the_zoos_fetch_reach_entry_not_the_push_block(algo, net):
+    """The Zoo tunes FetchReach apart (sac.yml/tqc.yml FetchReach-v1: [64, 64], batch 256; the
+    TD3 entry of its her.yml: TD3's default net, batch 256); the Push block's batch 2048 and
+    [512]*3 would make each update about 30x dearer on the easiest Fetch task."""
+    config = registry.algorithm(algo).resolve_config("FetchReach-v4")
+    assert (config.net_arch, config.batch_size, config.tau) == (net, 256, 0.005)
+    assert (config.gamma, config.learning_rate, config.learning_starts) == (0.95, 1e-3, 1000)
+    assert registry.algorithm(algo).resolve_config("FetchPush-v4").batch_size == 2048
+    assert registry.algorithm("simba").resolve_config("FetchReach-v4").learning_starts == 1000

@@ -357,11 +357,13 @@ def test_defaults_and_env_overrides():
     assert (walker.n_actors, walker.diversity_weight) == (3, 0.001)
     assert GAMID_PLUGIN.resolve_config("Humanoid-v5").n_actors == 4
     assert GAMID_PLUGIN.resolve_config("Swimmer-v5").gamma == 0.9999
-    fetch = GAMID_PRUNED_PLUGIN.resolve_config("FetchReach-v4")
+    fetch = GAMID_PRUNED_PLUGIN.resolve_config("FetchPush-v4")
     assert (fetch.net_arch, fetch.batch_size, fetch.gamma, fetch.action_noise_std) == (
         [512, 512, 512], 2048, 0.95, 0.2
     )
     assert (fetch.pruning.xi, fetch.pruning.kappa) == (0.85, 10_000)
+    reach = GAMID_PRUNED_PLUGIN.resolve_config("FetchReach-v4")  # the Zoo's FetchReach entry
+    assert (reach.net_arch, reach.batch_size, reach.tau) == ([400, 300], 256, 0.005)
 
 
 @pytest.mark.slow
