@@ -1,18 +1,20 @@
 # The goal-task half of the reference study (issue 16): every algorithm (all declare goal
-# support) on FetchReach-v4 with HER, 3 seeds, 10k steps (FetchReach is solved within a few
-# thousand steps with HER; the paper's Fetch rows are Push/Slide/PickAndPlace at 1M, out of
-# reach on 2 cores). Per-algorithm FetchReach blocks (the Zoo's FetchReach entries: batch 256,
-# gamma 0.95, lr 1e-3, learning_starts 1000, nets [64, 64] for sac/pmoe and [400, 300] for the
-# TD3-based; not the Push block's batch 2048 and [512]*3) come from each plugin's overrides file.
+# support) on FetchReach-v4 with HER, 3 seeds, 20k steps: the Zoo's FetchReach budget
+# (n_timesteps 20000). Plain SB3 SAC + HER with these settings succeeds from about 8k steps and
+# every time by 14k here, not before 5k. The paper's Fetch rows are Push/Slide/PickAndPlace at
+# 1M steps, out of reach on 2 cores. Per-algorithm FetchReach blocks (the Zoo's FetchReach
+# entries: batch 256, gamma 0.95, lr 1e-3, learning_starts 1000, nets [64, 64] for sac/pmoe and
+# [400, 300] for the TD3-based; not the Push block's batch 2048 and [512]*3) come from each
+# plugin's overrides file. Pruning checks every 2k steps (9 after learning starts).
 #   bench run results/reference/paper_study_fetch.yaml --out <folder>
 experiment: paper_study_fetch
 algo: [td3, sac, aeap-conservative, aeap-aggressive, gamid, gamid-pruned, pmoe, pmoe-pruned, simba]
 env: [FetchReach-v4]
 seeds: 3
-steps: 10000
-eval_every: 1000
+steps: 20000
+eval_every: 2000
 eval_episodes: 10
-checkpoint_every: 2000
+checkpoint_every: 4000
 workers: 2
 variants:
   aeap-conservative: {algo: aeap, preset: conservative, config: {pruning: {kappa: 2000}}}
