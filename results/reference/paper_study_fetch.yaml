@@ -1,7 +1,7 @@
 # The goal-task half of the reference study (issue 16): every algorithm (all declare goal
 # support) on FetchReach-v4 with HER, 3 seeds, 20k steps: the Zoo's FetchReach budget
-# (n_timesteps 20000). Plain SB3 SAC + HER with these settings succeeds from about 8k steps and
-# every time by 14k here, not before 5k. The paper's Fetch rows are Push/Slide/PickAndPlace at
+# (n_timesteps 20000). Plain SB3 SAC + HER with these settings (one seed, here) first succeeds
+# at 2k-3k steps, in most evaluation episodes from 11k and in all 10 from 14k on. The paper's Fetch rows are Push/Slide/PickAndPlace at
 # 1M steps, out of reach on 2 cores. Per-algorithm FetchReach blocks (the Zoo's FetchReach
 # entries: batch 256, gamma 0.95, lr 1e-3, learning_starts 1000, nets [64, 64] for sac/pmoe and
 # [400, 300] for the TD3-based; not the Push block's batch 2048 and [512]*3) come from each
