@@ -13,11 +13,13 @@ a test checks these intervals against `rliable.library.get_interval_estimates`.)
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+import scipy.stats
 from rliable import metrics as rly_metrics
 
 FinalMode = Literal["last", "best", "lastK"]
@@ -62,6 +64,20 @@ def mean_std(values: np.ndarray) -> tuple[float, float]:
     if values.size == 0:
         return float("nan"), float("nan")
     return float(values.mean()), float(values.std())
+
+
+def t_interval(values: np.ndarray, size: float = 0.95) -> Estimate | None:
+    """Student-t interval of the mean of (n,) values (sample std, ddof=1); None if n < 2.
+
+    For one task's few seeds (3 to 10): a percentile bootstrap of so few values is much too
+    narrow (it never reaches past the extreme seeds), the t-interval widens as n shrinks.
+    """
+    n = values.size
+    if n < 2:
+        return None
+    mean = float(values.mean())
+    half = float(scipy.stats.t.ppf(0.5 + size / 2, n - 1) * values.std(ddof=1) / math.sqrt(n))
+    return Estimate(mean, mean - half, mean + half)
 
 
 def iqm(scores: np.ndarray) -> float:

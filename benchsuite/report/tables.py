@@ -31,6 +31,7 @@ from benchsuite.report.stats import (
     mean_std,
     minmax_normalise,
     rank_marks,
+    t_interval,
     task_ranges,
 )
 from benchsuite.report.timing import (
@@ -142,6 +143,8 @@ TABLE2_COLUMNS = [
     "score",
     "mean",
     "std",
+    "ci_low",
+    "ci_high",
     "n",
     "runs",
     "failed",
@@ -155,6 +158,7 @@ def _score_record(data: Dataset, task: str, method: str, mark: Mark) -> dict[str
     runs = data.cell(task, method)
     scores = data.done_scores(task, method)
     mean, std = mean_std(scores)
+    interval = t_interval(scores)
     return {
         "family": data.family(task),
         "task": task,
@@ -162,6 +166,8 @@ def _score_record(data: Dataset, task: str, method: str, mark: Mark) -> dict[str
         "score": runs[0].score_key,
         "mean": mean,
         "std": std,
+        "ci_low": None if interval is None else interval.low,
+        "ci_high": None if interval is None else interval.high,
         "n": int(scores.size),
         "runs": len(runs),
         "failed": sum(r.state is RunState.FAILED for r in runs),
@@ -199,6 +205,9 @@ def table2(data: Dataset) -> Table:
         "scored; their curves still appear in the figures.",
         "Goal-conditioned tasks are scored by evaluation success rate in [0, 1], others by "
         "mean evaluation return.",
+        "table2.csv also has ci_low and ci_high: the 95% Student-t interval of the mean over "
+        "those seeds (sample std, n - 1 degrees of freedom; none for n < 2). With 3 seeds it "
+        "is mean ± 2.48 sample std; the aggregate table's bootstrap is over tasks too.",
         "Best per task in bold, second best underlined (italic in Markdown); values equal "
         "at the shown precision share a mark.",
     ]

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import scipy.stats
 from typer.testing import CliRunner
 
 from benchsuite import cli
@@ -73,6 +74,13 @@ def test_table2_holds_each_done_runs_last3_mean(study: tuple[Path, dict]) -> Non
         assert row["n"] == len(cell)
         assert row["mean"] == pytest.approx(np.mean(finals))
         assert row["std"] == pytest.approx(np.std(finals), abs=1e-9)
+        if len(finals) > 1:  # the 95% t-interval of the mean, sample std
+            half = scipy.stats.t.ppf(0.975, len(finals) - 1) * np.std(finals, ddof=1)
+            half /= np.sqrt(len(finals))
+            assert (row["ci_low"], row["ci_high"]) == pytest.approx(
+                (np.mean(finals) - half, np.mean(finals) + half))
+        else:
+            assert np.isnan(row["ci_low"]) and np.isnan(row["ci_high"])
 
 
 def test_the_variants_meet_the_papers_aeap_columns(study: tuple[Path, dict]) -> None:

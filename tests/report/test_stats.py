@@ -139,3 +139,14 @@ def test_wilson_interval_known_values(hits: int, n: int, low: float, high: float
 
 def test_wilson_interval_of_no_runs_is_nan() -> None:
     assert np.isnan(stats.wilson_interval(0, 0).point)
+
+
+def test_t_interval_hand_checked() -> None:
+    values = np.array([100.0, 200.0, 300.0])
+    est = stats.t_interval(values)
+    assert est is not None and est.point == 200.0
+    half = 4.302652729911275 * 100.0 / np.sqrt(3)  # t(0.975, 2) * s / sqrt(n), s = 100
+    assert (est.low, est.high) == pytest.approx((200.0 - half, 200.0 + half))
+    assert stats.t_interval(np.array([5.0])) is None
+    two = stats.t_interval(np.array([1.0, 3.0]))
+    assert two is not None and two.high - two.low == pytest.approx(2 * 12.706204736 * 1.0)
