@@ -51,8 +51,8 @@ Fetch*:
 # FetchReach has its own Zoo entries, much lighter than the Push/Slide/PickAndPlace block
 # above: the TD3 FetchReach-v1 entry of the Zoo's older her.yml (batch 256, gamma 0.95, lr 1e-3,
 # learning_starts 1000, buffer 1e6, SB3's default TD3 network [400, 300] and tau 0.005). With
-# the Push block, one update costs about 30x more (a FetchReach-v4 TD3 update took 0.23
-# CPU-s at batch 2048, [512]*3). Later in the file than Fetch*, so it wins for FetchReach.
+# the Push block, one update costs 15x more (a FetchReach-v4 TD3 update took 0.23 CPU-s at
+# batch 2048, [512]*3, against 0.016 with this entry). Later in the file than Fetch*, so it wins for FetchReach.
 FetchReach-v*:
   net_arch: [400, 300]
   tau: 0.005

@@ -111,7 +111,7 @@ def test_zoo_her_hyperparameters_are_the_fetch_defaults(algo):
 def test_fetch_reach_gets_the_zoos_fetch_reach_entry_not_the_push_block(algo, net):
     """The Zoo tunes FetchReach apart (sac.yml/tqc.yml FetchReach-v1: [64, 64], batch 256; the
     TD3 entry of its her.yml: TD3's default net, batch 256); the Push block's batch 2048 and
-    [512]*3 would make each update about 30x dearer on the easiest Fetch task."""
+    [512]*3 made each td3 update 15x dearer on the easiest Fetch task (docs/performance.md)."""
     config = registry.algorithm(algo).resolve_config("FetchReach-v4")
     assert (config.net_arch, config.batch_size, config.tau) == (net, 256, 0.005)
     assert (config.gamma, config.learning_rate, config.learning_starts) == (0.95, 1e-3, 1000)
