@@ -170,11 +170,6 @@ def read_pruning_events(run_dir: Path) -> tuple[list[PruneEvent], list[PruneChec
     return sorted(events, key=lambda e: e.step), sorted(checks, key=lambda c: c.step)
 
 
-def read_prune_events(run_dir: Path) -> list[PruneEvent]:
-    """The prune events of :func:`read_pruning_events`."""
-    return read_pruning_events(run_dir)[0]
-
-
 @dataclass
 class Run:
     """One run directory, read as far as it could be."""

@@ -19,7 +19,7 @@ from benchsuite.ensemble.pruning import CHECK_EVENT, PRUNE_EVENT, Rule
 from benchsuite.report import loader, report_command
 from benchsuite.report.dataset import Dataset, FinalRule, build_dataset
 from benchsuite.report.figures import PRUNE_GID, PRUNE_MARKERS, active_actors_figure
-from benchsuite.report.loader import load_results, read_prune_events
+from benchsuite.report.loader import load_results, read_pruning_events
 from benchsuite.report.prune_events import RULES, prune_table
 from tests.support.synthetic import SyntheticRun, write_runs
 
@@ -200,9 +200,9 @@ def test_reading_skips_other_records_and_a_torn_line(tmp_path: Path) -> None:
     ]
     text = "".join(json.dumps(line) + "\n" for line in lines) + '{"step": 40, "type": "pr'
     (tmp_path / "events.jsonl").write_text(text)
-    events = read_prune_events(tmp_path)
+    events, _ = read_pruning_events(tmp_path)
     assert [(e.step, e.rule, e.actor) for e in events] == [
         (20, "performance", 1),
         (30, "redundancy", 2),
     ]
-    assert read_prune_events(tmp_path / "absent") == []
+    assert read_pruning_events(tmp_path / "absent") == ([], [])
