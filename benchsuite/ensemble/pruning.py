@@ -204,15 +204,16 @@ def decide(
         return None
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(d[~np.eye(n, dtype=bool)]))):
         raise ValueError(f"non-finite pruning inputs: q={q.tolist()}")
-    max_d, min_d, (pi, pj) = _pair_stats(d)
+    _, _, (pi, pj) = _pair_stats(d)
+    figures = check_figures(q, d, active, rules)
     common = dict(
-        q_values={int(m): float(v) for m, v in zip(active, q, strict=True)},
-        max_distance=max_d,
-        min_distance=min_d,
+        q_values=figures.q_values,
+        max_distance=figures.max_distance,
+        min_distance=figures.min_distance,
         zeta=rules.zeta,
     )
-    max_q = float(q.max())
-    threshold = performance_threshold(max_q, rules.xi)
+    max_q, max_d, min_d = float(q.max()), figures.max_distance, figures.min_distance
+    threshold = figures.performance_threshold
     if rules.performance and bool(np.any(q < threshold)):
         e = _lower_q(q, range(n))
         reason = f"Q={q[e]:.6g} < {threshold:.6g} = max Q {max_q:.6g} - (1 - xi)|max Q|"
