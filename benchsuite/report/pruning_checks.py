@@ -34,18 +34,19 @@ def _ratio(x: float) -> str:
     return "inf" if np.isinf(x) else f"{x:.2f}"
 
 
-def _spread_text(values: np.ndarray) -> str:
-    """``median [min, max]`` of ``values`` (``-`` for none)."""
-    if not values.size:
-        return DASH
-    low, mid, high = np.min(values), np.median(values), np.max(values)
-    return f"{_ratio(mid)} [{_ratio(low)}, {_ratio(high)}]"
-
-
 def _stats(values: np.ndarray) -> tuple[float, float, float]:
+    """(median, min, max) of ``values``; NaNs for none."""
     if not values.size:
         return (float("nan"),) * 3
     return float(np.median(values)), float(np.min(values)), float(np.max(values))
+
+
+def _spread_text(stats: tuple[float, float, float]) -> str:
+    """``median [min, max]`` of :func:`_stats` (``-`` for none)."""
+    mid, low, high = stats
+    if np.isnan(mid):
+        return DASH
+    return f"{_ratio(mid)} [{_ratio(low)}, {_ratio(high)}]"
 
 
 def _rules_text(checks: Sequence[PruneCheck]) -> str:
@@ -83,11 +84,12 @@ def pruning_check_tables(data: Dataset) -> list[Table]:
         rules = _rules_text(checks)
         counts = [n_runs, len(checks), prunes]
         row = [Cell(task), Cell(method), *(Cell(str(n), float(n)) for n in counts), Cell(rules)]
-        row += [Cell(_spread_text(distance), _stats(distance)[0]), Cell(str(under), under)]
-        row += [Cell(_spread_text(shortfall), _stats(shortfall)[0]), Cell(str(over), over)]
+        d_stats, s_stats = _stats(distance), _stats(shortfall)
+        row += [Cell(_spread_text(d_stats), d_stats[0]), Cell(str(under), under)]
+        row += [Cell(_spread_text(s_stats), s_stats[0]), Cell(str(over), over)]
         table.rows.append(Row(data.family(task), row))
-        d_med, d_min, d_max = _stats(distance)
-        s_med, _, s_max = _stats(shortfall)
+        d_med, d_min, d_max = d_stats
+        s_med, _, s_max = s_stats
         record: dict[str, Scalar] = {"family": data.family(task), "task": task}
         record |= {"algorithm": method, "runs": n_runs, "checks": len(checks), "prunes": prunes}
         record |= {"rules": rules, "distance_ratio_median": d_med, "distance_ratio_min": d_min}
