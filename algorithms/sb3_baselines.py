@@ -26,6 +26,7 @@ from benchsuite import (
     AlgorithmPlugin,
     BuildContext,
     Capabilities,
+    Metric,
     NonFiniteLossError,
     load_replay_buffer,
     save_replay_buffer,
@@ -93,7 +94,7 @@ class SB3Agent:
             for k, v in self._writer.values.items()
             if k.startswith("train/") and k != "train/n_updates"
         }
-        return {"active_actors": 1, **losses}
+        return {Metric.ACTIVE_ACTORS: 1, **losses}
 
     def pop_events(self) -> list[dict[str, Any]]:
         return []

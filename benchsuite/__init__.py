@@ -16,6 +16,7 @@ from benchsuite.plugins import (
     EnvPlugin,
 )
 from benchsuite.replay_storage import load_replay_buffer, save_replay_buffer
+from benchsuite.results import Metric
 
 __all__ = [
     "Agent",
@@ -24,6 +25,7 @@ __all__ = [
     "Capabilities",
     "EnvInfo",
     "EnvPlugin",
+    "Metric",
     "NonFiniteLossError",
     "UserError",
     "load_replay_buffer",

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import psutil
 
-from benchsuite.results import LiveStatus, RunState, find_run_dirs, peek_status
+from benchsuite.results import LiveStatus, Metric, RunState, find_run_dirs, peek_status
 
 
 def load_average() -> float | None:
@@ -94,9 +94,9 @@ class ConditionsMeter:
     def interval(self, cpu_s: float, wall_s: float) -> dict[str, float | None]:
         """The interval's record (training CPU and wall seconds given); samples restart."""
         record = {
-            "cpu_share": cpu_s / wall_s if wall_s > 0 else None,
-            "load_avg": _mean(self._loads),
-            "co_runners": _mean(self._co_runners),
+            Metric.CPU_SHARE: cpu_s / wall_s if wall_s > 0 else None,
+            Metric.LOAD_AVG: _mean(self._loads),
+            Metric.CO_RUNNERS: _mean(self._co_runners),
         }
         self._loads, self._co_runners = [], []
         return record
@@ -113,11 +113,11 @@ def summarise(evals: Iterable[Mapping[str, Any]], time_train_s: float, cpu_s: fl
     def column(key: str) -> list[float]:
         return [float(r[key]) for r in records if isinstance(r.get(key), int | float)]
 
-    shares = column("cpu_share")
+    shares = column(Metric.CPU_SHARE)
     return {
         "time_train_cpu_s": cpu_s,
         "cpu_share_mean": cpu_s / time_train_s if time_train_s > 0 else None,
         "cpu_share_std": float(np.std(shares)) if shares else None,
-        "load_avg_mean": _mean(column("load_avg")),
-        "co_runners_mean": _mean(column("co_runners")),
+        "load_avg_mean": _mean(column(Metric.LOAD_AVG)),
+        "co_runners_mean": _mean(column(Metric.CO_RUNNERS)),
     }

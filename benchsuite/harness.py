@@ -41,6 +41,7 @@ from benchsuite.results import (
     FailureKind,
     JsonlSink,
     LiveStatus,
+    Metric,
     ResultsFileError,
     RunSpec,
     RunState,
@@ -70,11 +71,11 @@ class EvalResult:
 
     def metrics(self) -> dict[str, Any]:
         out: dict[str, Any] = {
-            "eval_return_mean": float(np.mean(self.returns)),
-            "eval_return_std": float(np.std(self.returns)),
+            Metric.EVAL_RETURN_MEAN: float(np.mean(self.returns)),
+            Metric.EVAL_RETURN_STD: float(np.std(self.returns)),
         }
         if self.successes is not None:
-            out["eval_success_rate"] = float(np.mean(self.successes))
+            out[Metric.EVAL_SUCCESS_RATE] = float(np.mean(self.successes))
         return out
 
 
@@ -236,7 +237,7 @@ class ActiveRun:
     def close_interval(self) -> dict[str, Any]:
         """Training steps per second and the conditions since the last evaluation (then reset)."""
         sps = self.chunk_steps / self.chunk_time if self.chunk_time > 0 else 0.0
-        record = {"sps": sps, **self.meter.interval(self.chunk_cpu, self.chunk_time)}
+        record = {Metric.SPS: sps, **self.meter.interval(self.chunk_cpu, self.chunk_time)}
         self.chunk_steps, self.chunk_time, self.chunk_cpu = 0, 0.0, 0.0
         return record
 
@@ -248,21 +249,21 @@ class ActiveRun:
         self.state.time_eval_s += time.perf_counter() - start
         self.state.evals_done += 1
         record: dict[str, Any] = {
-            "step": self.state.step,
-            "time_train_s": self.state.time_train_s,
-            "time_eval_s": self.state.time_eval_s,
-            "time_wall_s": self.wall_s(started),
-            "time_train_cpu_s": self.state.time_train_cpu_s,
+            Metric.STEP: self.state.step,
+            Metric.TIME_TRAIN_S: self.state.time_train_s,
+            Metric.TIME_EVAL_S: self.state.time_eval_s,
+            Metric.TIME_WALL_S: self.wall_s(started),
+            Metric.TIME_TRAIN_CPU_S: self.state.time_train_cpu_s,
             **interval,
             **result.metrics(),
-            "active_actors": 1,
+            Metric.ACTIVE_ACTORS: 1,
         }
         record.update(self.agent.diagnostics())
         record.update(find_env_diagnostics(self.agent.train_env))
         self.metrics.append(record)
         if self.tensorboard is not None:
             self.tensorboard.write(record)
-        self._update_rate(record["time_wall_s"])
+        self._update_rate(record[Metric.TIME_WALL_S])
         for event in self.agent.pop_events():
             self.events.append(event)
             self.state.events_lines += 1
@@ -332,9 +333,9 @@ class ActiveRun:
                 host=self.host,
                 step=self.state.step,
                 steps=self.spec.steps,
-                sps=(last or {}).get("sps"),
+                sps=(last or {}).get(Metric.SPS),
                 rate_sps=self.rate_sps,
-                eval_return_mean=(last or {}).get("eval_return_mean"),
+                eval_return_mean=(last or {}).get(Metric.EVAL_RETURN_MEAN),
                 updated=time.time(),
             ),
         )
@@ -343,7 +344,9 @@ class ActiveRun:
         self, status: RunState, failure: Failure | None, message: str | None = None
     ) -> RunSummary:
         evals = list(read_jsonl(self.dir / METRICS_FILE))
-        returns = [e["eval_return_mean"] for e in evals if e.get("eval_return_mean") is not None]
+        returns = [
+            e[Metric.EVAL_RETURN_MEAN] for e in evals if e.get(Metric.EVAL_RETURN_MEAN) is not None
+        ]
         return RunSummary(
             run_id=self.spec.run_id,
             status=status,
@@ -353,7 +356,7 @@ class ActiveRun:
             best_eval_return_mean=max(returns) if returns else None,
             time_train_s=self.state.time_train_s,
             time_eval_s=self.state.time_eval_s,
-            time_total_s=evals[-1]["time_wall_s"] if evals else None,
+            time_total_s=evals[-1][Metric.TIME_WALL_S] if evals else None,
             peak_rss_mb=_peak_rss_mb(),
             checkpoints_written=self.state.checkpoints_written,
             checkpoint_bytes_written=self.state.checkpoint_bytes_written,
@@ -363,7 +366,7 @@ class ActiveRun:
             notes=tuple(self.notes),
             fingerprint=fingerprint(self.pinned_cores),
             final_eval_success_rate=(
-                evals[-1].get("eval_success_rate") if self.goal and evals else None
+                evals[-1].get(Metric.EVAL_SUCCESS_RATE) if self.goal and evals else None
             ),
             message=message,
         )
@@ -456,8 +459,8 @@ def _execute_locked(
                 run.log.info(
                     "step %d return %.3f sps %.1f",
                     run.state.step,
-                    record["eval_return_mean"],
-                    record["sps"],
+                    record[Metric.EVAL_RETURN_MEAN],
+                    record[Metric.SPS],
                 )
             run.write_status(RunState.RUNNING, record)
         if run.state.step >= spec.steps:

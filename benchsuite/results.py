@@ -42,19 +42,55 @@ TENSORBOARD_DIR = "tb"
 ASIDE_PREFIX = "discarded-"
 """``discarded-<k>/``: an earlier attempt's files, moved aside when a run restarts from 0."""
 
-# Metric keys every evaluation line carries (algorithm diagnostics follow under their own names).
+
+class Metric(str, enum.Enum):
+    """The keys of a ``metrics.jsonl`` line that the harness writes and the report reads.
+
+    A line holds one evaluation: these keys, then the algorithm's and the task's diagnostics
+    under their own names. A member is a ``str`` equal to its value, so ``record[Metric.STEP]``
+    and ``record["step"]`` are the same lookup and the files read and write as plain JSON.
+    """
+
+    STEP = "step"
+    """Environment steps trained when the evaluation ran."""
+    TIME_TRAIN_S = "time_train_s"
+    """Cumulative wall seconds spent training, across resumes (evaluation excluded)."""
+    TIME_EVAL_S = "time_eval_s"
+    """Cumulative wall seconds spent evaluating."""
+    TIME_WALL_S = "time_wall_s"
+    """Wall seconds of the run so far: earlier attempts plus this one (set-up included)."""
+    SPS = "sps"
+    """Training steps per wall second over the interval since the last evaluation."""
+    EVAL_RETURN_MEAN = "eval_return_mean"
+    EVAL_RETURN_STD = "eval_return_std"
+    ACTIVE_ACTORS = "active_actors"
+    """Actors the policy still holds (1 for a single-actor algorithm)."""
+    EVAL_SUCCESS_RATE = "eval_success_rate"
+    """Goal tasks only: the share of evaluation episodes that ended in success."""
+    TIME_TRAIN_CPU_S = "time_train_cpu_s"
+    """Cumulative process CPU seconds while training (all threads; across resumes)."""
+    CPU_SHARE = "cpu_share"
+    LOAD_AVG = "load_avg"
+    CO_RUNNERS = "co_runners"
+
+    __str__ = str.__str__
+    __format__ = str.__format__
+
+
 METRIC_KEYS = (
-    "step",
-    "time_train_s",
-    "time_eval_s",
-    "time_wall_s",
-    "sps",
-    "eval_return_mean",
-    "eval_return_std",
-    "active_actors",
+    Metric.STEP,
+    Metric.TIME_TRAIN_S,
+    Metric.TIME_EVAL_S,
+    Metric.TIME_WALL_S,
+    Metric.SPS,
+    Metric.EVAL_RETURN_MEAN,
+    Metric.EVAL_RETURN_STD,
+    Metric.ACTIVE_ACTORS,
 )
-GOAL_METRIC_KEYS = ("eval_success_rate",)
-CONDITION_KEYS = ("time_train_cpu_s", "cpu_share", "load_avg", "co_runners")
+"""The metric keys every evaluation line carries."""
+GOAL_METRIC_KEYS = (Metric.EVAL_SUCCESS_RATE,)
+"""What a goal task's evaluation lines carry besides."""
+CONDITION_KEYS = (Metric.TIME_TRAIN_CPU_S, Metric.CPU_SHARE, Metric.LOAD_AVG, Metric.CO_RUNNERS)
 """The conditions each evaluation line records (``benchsuite.conditions``): cumulative training
 CPU seconds, CPU share, load average and co-runners over the interval."""
 
@@ -65,7 +101,7 @@ def seed_determined(record: Mapping[str, Any]) -> dict[str, Any]:
     return {
         k: v
         for k, v in record.items()
-        if not k.startswith("time_") and k not in ("sps", *CONDITION_KEYS)
+        if not k.startswith("time_") and k not in (Metric.SPS, *CONDITION_KEYS)
     }
 
 
@@ -326,9 +362,7 @@ class RunSummary:
     """What the user must hear about (a fallback to an older checkpoint, ...)."""
     fingerprint: dict[str, Any] | None = None
     """Package versions, CPU, threads, pinning, git commit (``benchsuite.fingerprint``)."""
-    final_eval_success_rate: float | None = field(
-        default=None, metadata={OMITTED_WHEN_NONE: True}
-    )
+    final_eval_success_rate: float | None = field(default=None, metadata={OMITTED_WHEN_NONE: True})
     """Goal tasks only (left out of the file otherwise)."""
     message: str | None = field(default=None, metadata={OMITTED_WHEN_NONE: True})
     """Why an interrupted run stopped, or how a dead run died (left out of the file if None)."""
@@ -475,8 +509,8 @@ def last_recorded_step(run_dir: Path) -> int:
     """The step of the last complete line of ``metrics.jsonl`` (0 if none)."""
     last = 0
     for record in read_jsonl(run_dir / METRICS_FILE):
-        if isinstance(record.get("step"), int):
-            last = record["step"]
+        if isinstance(record.get(Metric.STEP), int):
+            last = record[Metric.STEP]
     return last
 
 

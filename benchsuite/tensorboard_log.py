@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from benchsuite.errors import UserError
-from benchsuite.results import jsonable
+from benchsuite.results import Metric, jsonable
 
 INSTALL_HINT = (
     "--tensorboard needs the tensorboard package: pip install 'benchsuite[tensorboard]' "
@@ -56,7 +56,7 @@ def scalars(record: Mapping[str, Any]) -> Iterator[tuple[str, float]]:
     docstring for the naming of list members). Numpy values count as the numbers they hold,
     non-finite ones are left out, as ``metrics.jsonl`` writes them (null)."""
     for key, value in jsonable(record).items():
-        if key != "step":
+        if key != Metric.STEP:
             yield from _flattened(key, value)
 
 
@@ -88,7 +88,7 @@ class TensorBoardLog:
                 self.write(record)
 
     def write(self, record: Mapping[str, Any]) -> None:
-        step = int(record["step"])
+        step = int(record[Metric.STEP])
         for tag, value in scalars(record):
             self.writer.add_scalar(tag, value, global_step=step)
         self.writer.flush()

@@ -53,6 +53,7 @@ from gymnasium import spaces
 from benchsuite import checkpoint, registry
 from benchsuite.config import apply_overrides, flatten, valid_keys
 from benchsuite.plugins import Agent, AlgorithmPlugin, BuildContext, EnvInfo
+from benchsuite.results import Metric
 
 TINY_CONFIG: dict[str, Any] = {
     "learning_starts": 40,
@@ -176,7 +177,7 @@ def check_diagnostics(setup: Setup) -> None:
         json.dumps(diag, allow_nan=True)
     except (TypeError, ValueError) as exc:
         _fail("diagnostics", f"diagnostics() is not JSON-serialisable: {exc}")
-    active = diag.get("active_actors")
+    active = diag.get(Metric.ACTIVE_ACTORS)
     if isinstance(active, bool) or not isinstance(active, int) or active < 1:
         _fail("diagnostics", f"'active_actors' must be an int >= 1, got {active!r}")
     if setup.plugin.capabilities.ensemble:

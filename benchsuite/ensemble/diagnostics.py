@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from benchsuite.results import Metric
+
 
 class EnsembleTracker:
     """Active set, cumulative per-member interaction and update counts, pending events.
@@ -87,7 +89,7 @@ class EnsembleTracker:
     def metrics(self) -> dict[str, Any]:
         """``active_actors``, ``actor_interactions``, ``actor_updates``, ``active_mask``."""
         return {
-            "active_actors": self.n_active,
+            Metric.ACTIVE_ACTORS: self.n_active,
             "actor_interactions": [int(x) for x in self.interactions],
             "actor_updates": [int(x) for x in self.updates],
             "active_mask": [bool(x) for x in self.active_mask],

@@ -47,6 +47,7 @@ from benchsuite.offpolicy.learner import Batch, Learner, LearnerContext
 from benchsuite.offpolicy.streams import RandomStreams
 from benchsuite.plugins import BuildContext
 from benchsuite.replay_storage import load_replay_buffer, save_replay_buffer
+from benchsuite.results import Metric
 
 STATE_FILE = "offpolicy_agent.pt"
 POLICY_FILE = "policy.pt"
@@ -197,7 +198,7 @@ class OffPolicyAgent:
     def diagnostics(self) -> dict[str, Any]:
         """Ensemble counts, ``n_updates``, mean losses over the last ``learn`` call, and the
         learner's own figures."""
-        out: dict[str, Any] = self.tracker.metrics() if self.tracker else {"active_actors": 1}
+        out: dict[str, Any] = self.tracker.metrics() if self.tracker else {Metric.ACTIVE_ACTORS: 1}
         out["n_updates"] = self.n_updates
         for name, total in self._loss_sums.items():
             out[f"losses/{name}"] = total / self._loss_counts[name]

@@ -32,6 +32,7 @@ from benchsuite.report.loader import Run
 from benchsuite.report.prune_events import CellPrunes, pruning_cells, rules_seen
 from benchsuite.report.tables import UNFAIR_MARK, mean_selection
 from benchsuite.report.timing import CLOCK_UNIT, Clock, timing_conditions, train_time
+from benchsuite.results import Metric
 
 PNG_DPI = 90
 # A fixed title height skips matplotlib's per-axes title auto-positioning (a costly
@@ -145,7 +146,7 @@ def _ylabel(data: Dataset, task: str) -> str:
 
 def _curve_band(runs: Sequence[Run], key: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Grid, mean and std of metric `key` over runs aligned on a common step grid."""
-    curves = [(r.metrics.column("step"), r.metrics.column(key)) for r in runs]
+    curves = [(r.metrics.column(Metric.STEP), r.metrics.column(key)) for r in runs]
     grid = common_grid([s for s, _ in curves])
     mean, std, _ = band(align(curves, grid))
     return grid, mean, std
@@ -240,7 +241,7 @@ def _ensemble_tasks(data: Dataset, key: str) -> list[str]:
 
 
 def _is_ensemble(run: Run, key: str) -> bool:
-    if key == "active_actors":
+    if key == Metric.ACTIVE_ACTORS:
         return run.ensemble  # by declaration: a run pruned to one actor early still counts
     return run.metrics.last_list(key) is not None
 
@@ -350,15 +351,15 @@ def active_actors_figure(data: Dataset) -> Figure | None:
     """
     cells = pruning_cells(data)
     pruned = {c.task for c in cells if c.all_events}
-    ensembles = set(_ensemble_tasks(data, "active_actors"))
+    ensembles = set(_ensemble_tasks(data, Metric.ACTIVE_ACTORS))
     tasks = [t for t in data.tasks if t in ensembles or t in pruned]
     if not tasks:
         return None
     rules = rules_seen(cells)
     fig, axes = _subplots(len(tasks), "Active actors")
-    is_ensemble = functools.partial(_is_ensemble, key="active_actors")
+    is_ensemble = functools.partial(_is_ensemble, key=Metric.ACTIVE_ACTORS)
     for ax, task in zip(axes, tasks, strict=True):
-        _plot_bands(data, ax, task, is_ensemble, lambda r: "active_actors")
+        _plot_bands(data, ax, task, is_ensemble, lambda r: Metric.ACTIVE_ACTORS)
         lanes = _prune_lanes(data, ax, [c for c in cells if c.task == task], rules)
         if lanes:
             _reserve_lanes(ax, lanes)
@@ -456,7 +457,7 @@ def _positions(run: Run) -> tuple[np.ndarray, np.ndarray]:
     """Steps (n,) and first action coordinate per actor (n, n_actors), NaN when pruned."""
     steps, rows = [], []
     for step, actions in zip(
-        run.metrics.column("step"), run.metrics.lists["actor_actions"], strict=True
+        run.metrics.column(Metric.STEP), run.metrics.lists["actor_actions"], strict=True
     ):
         if actions is None:
             continue

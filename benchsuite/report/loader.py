@@ -22,6 +22,7 @@ from benchsuite.results import (
     GOAL_METRIC_KEYS,
     METRIC_KEYS,
     METRICS_FILE,
+    Metric,
     ResultsFileError,
     RunState,
     RunSummary,
@@ -71,7 +72,7 @@ class Metrics:
     @property
     def n_evals(self) -> int:
         """Number of evaluations read."""
-        return int(self.scalars["step"].shape[0])
+        return int(self.scalars[Metric.STEP].shape[0])
 
     def column(self, key: str) -> np.ndarray:
         """The float column `key`, shape (n_evals,); all-NaN if never recorded."""
@@ -210,7 +211,7 @@ class Run:
     @property
     def last_step(self) -> int:
         """The furthest step recorded: the last evaluation line, or the summary's count."""
-        steps = self.metrics.column("step")
+        steps = self.metrics.column(Metric.STEP)
         recorded = int(steps[-1]) if steps.size else 0
         done = self.summary.steps_done if self.summary else None
         return max(recorded, done or 0)
@@ -218,7 +219,9 @@ class Run:
     @property
     def score_key(self) -> str:
         """The metric this run is scored by: success rate on goal tasks, else return."""
-        return "eval_success_rate" if self.env_info.goal_conditioned else "eval_return_mean"
+        return (
+            Metric.EVAL_SUCCESS_RATE if self.env_info.goal_conditioned else Metric.EVAL_RETURN_MEAN
+        )
 
 
 @dataclass
@@ -279,7 +282,7 @@ def _declared_ensemble(config: dict[str, Any], metrics: Metrics) -> bool:
     capabilities = config.get("capabilities")
     if isinstance(capabilities, dict) and "ensemble" in capabilities:
         return bool(capabilities["ensemble"])
-    return bool(np.nanmax(metrics.column("active_actors"), initial=0) > 1)  # legacy runs
+    return bool(np.nanmax(metrics.column(Metric.ACTIVE_ACTORS), initial=0) > 1)  # legacy runs
 
 
 def _read_config(run_dir: Path, warnings: list[str]) -> dict[str, Any] | None:
@@ -330,11 +333,11 @@ def read_metrics(path: Path, warnings: list[str]) -> Metrics:
     if not path.is_file():
         warnings.append(f"{path.parent}: no metrics.jsonl; run has no evaluations")
     try:
-        records = [r for r in read_jsonl(path, warnings) if _is_number(r.get("step"))]
+        records = [r for r in read_jsonl(path, warnings) if _is_number(r.get(Metric.STEP))]
     except OSError as exc:
         warnings.append(f"{path}: unreadable ({exc})")
         records = []
-    records.sort(key=lambda r: r["step"])
+    records.sort(key=lambda r: r[Metric.STEP])
     scalars = {key: _column(records, key) for key in _SCALAR_KEYS}
     lists = {key: [r.get(key) for r in records] for key in _LIST_KEYS}
     return Metrics(scalars=scalars, lists=lists)

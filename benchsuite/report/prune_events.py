@@ -34,6 +34,7 @@ RULES: tuple[str, ...] = ("performance", "redundancy")
 order. Spelled out, not imported: that module needs torch, which the report never loads; a
 test keeps the two equal."""
 
+
 def has_pruning(run: Run) -> bool:
     """Whether the run's config has a ``pruning`` section (the runtime's pruning hook)."""
     return isinstance(run.algo_config.get("pruning"), dict)

@@ -44,7 +44,7 @@ from benchsuite.report.timing import (
     train_sps,
     train_time,
 )
-from benchsuite.results import RunState
+from benchsuite.results import Metric, RunState
 
 DASH = "-"
 
@@ -376,7 +376,7 @@ def _mean_std_text(values: Sequence[float], digits: int = 1) -> tuple[str, float
 
 
 def _final_actors(run: Run) -> float:
-    column = run.metrics.column("active_actors")
+    column = run.metrics.column(Metric.ACTIVE_ACTORS)
     finite = column[np.isfinite(column)]
     return float(finite[-1]) if finite.size else float("nan")
 
@@ -495,7 +495,7 @@ def efficiency_table(data: Dataset, clock: Clock = "wall") -> Table:
 
 
 def _efficiency_notes(clock: Clock, conditions: dict[tuple[str, str], CellConditions]) -> list:
-    time_key = "time_train_s" if clock == "wall" else "time_train_cpu_s"
+    time_key = Metric.TIME_TRAIN_S if clock == "wall" else Metric.TIME_TRAIN_CPU_S
     notes = [
         f"Mean ± std over done runs. Train time excludes evaluation ({time_key}"
         + (", process CPU seconds of all threads" if clock == "cpu" else ", wall-clock")

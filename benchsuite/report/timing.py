@@ -28,6 +28,7 @@ import numpy as np
 
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import Run
+from benchsuite.results import Metric
 
 SHARE_RATIO_LIMIT = 1.25
 """Best mean CPU share / this algorithm's above which its timings are unfair (a 20 % deficit
@@ -38,7 +39,7 @@ its training time beside one more run of the grid."""
 
 
 Clock = Literal["wall", "cpu"]
-TRAIN_TIME_KEY: dict[str, str] = {"wall": "time_train_s", "cpu": "time_train_cpu_s"}
+TRAIN_TIME_KEY: dict[str, str] = {"wall": Metric.TIME_TRAIN_S, "cpu": Metric.TIME_TRAIN_CPU_S}
 """The metrics.jsonl key (and summary field) of training seconds on each clock."""
 CLOCK_UNIT: dict[str, str] = {"wall": "s", "cpu": "CPU-s"}
 
@@ -57,7 +58,7 @@ def train_time(run: Run, clock: Clock = "wall") -> float:
 def train_sps(run: Run, clock: Clock = "wall") -> float:
     """Steps done / training seconds on ``clock`` over the whole run (NaN if unknown)."""
     done = run.summary.steps_done if run.summary else None
-    steps = float(done) if done is not None else _last_finite(run, "step")
+    steps = float(done) if done is not None else _last_finite(run, Metric.STEP)
     time = train_time(run, clock)
     return steps / time if np.isfinite(steps) and time > 0 else float("nan")
 
@@ -77,7 +78,7 @@ def cpu_share(run: Run) -> float:
     value = run.summary.cpu_share_mean if run.summary else None
     if _finite(value):
         return float(value)
-    cpu, wall = _last_finite(run, "time_train_cpu_s"), _last_finite(run, "time_train_s")
+    cpu, wall = _last_finite(run, Metric.TIME_TRAIN_CPU_S), _last_finite(run, Metric.TIME_TRAIN_S)
     return cpu / wall if wall > 0 else float("nan")
 
 
@@ -86,7 +87,7 @@ def co_runners(run: Run) -> float:
     value = run.summary.co_runners_mean if run.summary else None
     if _finite(value):
         return float(value)
-    column = run.metrics.column("co_runners")
+    column = run.metrics.column(Metric.CO_RUNNERS)
     finite = column[np.isfinite(column)]
     return float(finite.mean()) if finite.size else float("nan")
 

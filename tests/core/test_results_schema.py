@@ -26,6 +26,7 @@ from benchsuite.results import (
     Failure,
     FailureKind,
     LiveStatus,
+    Metric,
     ResultsFileError,
     RunState,
     RunSummary,
@@ -104,6 +105,34 @@ def test_states_are_their_strings() -> None:
     assert RunState.DONE == "done" and f"{RunState.INTERRUPTED:>12}" == " interrupted"
     assert json.dumps({"s": RunState.FAILED}) == '{"s": "failed"}'
     assert ENDED < STATUS_FILE_STATES and RunState.QUEUED not in STATUS_FILE_STATES
+
+
+def test_metric_keys_are_their_strings_and_documented() -> None:
+    assert json.dumps({Metric.STEP: 1, "k": Metric.SPS}) == '{"step": 1, "k": "sps"}'
+    assert {Metric.ACTIVE_ACTORS: 2}["active_actors"] == 2
+    docs = (Path(__file__).parents[2] / "docs" / "results.md").read_text()
+    table = docs.split("## `metrics.jsonl`", 1)[1].split("\n## ", 1)[0]
+    documented = {
+        name
+        for row in table.splitlines()
+        if row.startswith("| `")
+        for name in row.split("|")[1].replace("`", "").replace(" ", "").split(",")
+    }
+    assert {m.value for m in Metric} <= documented
+
+
+def test_every_metric_key_of_a_committed_demo_line_is_read_back() -> None:
+    """What the harness wrote under each Metric key is what the loader's column holds."""
+    run = next(r for r in load_results(DEMO).runs if r.algo == "aeap-aggressive")
+    lines = list(read_jsonl(run.path / "metrics.jsonl"))
+    for key in Metric:
+        if key is Metric.EVAL_SUCCESS_RATE:  # goal tasks only
+            assert np.isnan(run.metrics.column(key)).all()
+            continue
+        assert run.metrics.column(key).tolist() == pytest.approx(
+            [float(line[key.value]) if line[key.value] is not None else np.nan for line in lines],
+            nan_ok=True,
+        )
 
 
 def test_the_committed_demo_summaries_rewrite_byte_for_byte() -> None:
