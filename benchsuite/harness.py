@@ -387,7 +387,9 @@ def execute(
     Failures are caught, classified and written to ``summary.json``; they do not propagate.
     A stop request (signal when ``handle_signals``, or a ``stop.request`` file) checkpoints
     the run and marks it interrupted. If another process holds the run's lock, nothing is
-    touched and None is returned.
+    touched and None is returned. A run that another process finished since this one planned
+    it (two ``bench run`` calls of one grid) is not run again: its summary is returned and
+    nothing is touched.
     """
     pinned = affinity.pin(cores)
     torch.set_num_threads(threads)
@@ -400,6 +402,9 @@ def execute(
     if not lock.acquire():
         return None
     with lock:
+        finished = _finished_summary(spec)
+        if finished is not None:
+            return finished
         stop = StopRequest(spec.run_dir)
         stop.clear()
         if handle_signals:
@@ -408,6 +413,24 @@ def execute(
         restart_if_damaged = _failed_with_damaged_checkpoints(run)
         (spec.run_dir / SUMMARY_FILE).unlink(missing_ok=True)
         return _execute_locked(run, threads, stop, restart_if_damaged)
+
+
+def _finished_summary(spec: RunSpec) -> RunSummary | None:
+    """The summary of ``spec``'s run if it is done (else None), by the rule ``bench run``
+    plans by (``ledger.state_of``).
+
+    Read under the run's lock: a run is planned before its lock is taken, and another
+    process may have finished it in between; running it again would truncate its files (a
+    finished run keeps no checkpoint to resume from). An unreadable summary counts as not
+    finished (the attempt notes and replaces it).
+    """
+    try:
+        summary = read_summary(spec.run_dir)
+    except ResultsFileError:
+        return None
+    if summary is None or summary.status is not RunState.DONE or summary.run_id != spec.run_id:
+        return None
+    return summary
 
 
 def _failed_with_damaged_checkpoints(run: ActiveRun) -> bool:

@@ -38,6 +38,19 @@ def test_a_locked_run_is_not_touched(tmp_path):
     assert harness.execute(spec).status == "done"
 
 
+def test_a_run_finished_since_it_was_planned_is_not_run_again(tmp_path):
+    """Two `bench run` calls of one grid plan the same run; by the time the second takes its
+    lock the first has finished it (and kept no checkpoint): its files must stay as they are."""
+    spec = _spec(tmp_path)
+    first = harness.execute(spec)
+    assert first.status == "done"
+    files = ("metrics.jsonl", "events.jsonl", "summary.json", "log.txt")
+    before = {name: (spec.run_dir / name).read_bytes() for name in files}
+    again = harness.execute(spec)
+    assert again == first
+    assert {name: (spec.run_dir / name).read_bytes() for name in files} == before
+
+
 def test_lock_held_by_another_process_and_freed_when_it_dies(tmp_path):
     code = (
         "import sys, time; from pathlib import Path; from benchsuite.lock import RunLock;"
