@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 from pathlib import Path
@@ -101,8 +102,14 @@ def run(
         raise UserError(f"--executor must be local or ray, got '{executor}'")
     if executor == "ray" and not ray_address:
         raise UserError("--executor ray needs --ray-address HOST:PORT of a running Ray head")
-    if max_retries < 0 or ray_cpus_per_run <= 0 or (run_timeout is not None and run_timeout <= 0):
-        raise UserError("--max-retries must be >= 0; --ray-cpus-per-run and --run-timeout > 0")
+    if max_retries < 0:
+        raise UserError(f"--max-retries must be >= 0, got {max_retries}")
+    for flag, value, unit in (
+        ("--ray-cpus-per-run", ray_cpus_per_run, "CPUs"),
+        ("--run-timeout", run_timeout, "seconds"),
+    ):
+        if value is not None and not (math.isfinite(value) and value > 0):  # nan > 0 is False
+            raise UserError(f"{flag} must be a positive number of {unit}, got {value}")
     if threads_per_run is not None and threads_per_run <= 0:
         raise UserError(f"--threads-per-run must be positive, got {threads_per_run}")
     file_fields = load_experiment_file(experiment_file) if experiment_file else {}

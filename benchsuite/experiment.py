@@ -70,15 +70,29 @@ class Experiment:
         if self.seed_list is not None and self.seeds is not None:
             raise UserError("Give either seeds or seed_list, not both")
         if self.seed_list is not None:
+            _expect(
+                isinstance(self.seed_list, list) and all(map(_is_int, self.seed_list)),
+                f"seed_list must be a list of integers, got {self.seed_list!r}",
+            )
             if not self.seed_list:
                 raise UserError("seed_list is empty")
             if any(s < 0 for s in self.seed_list):
                 raise UserError(f"seeds must be non-negative, got {self.seed_list}")
             return list(dict.fromkeys(self.seed_list))
         n = 1 if self.seeds is None else self.seeds
+        _expect(_is_int(n), f"--seeds must be a positive integer, got {n!r}")
         if n <= 0:
             raise UserError(f"--seeds must be positive, got {n}")
         return list(range(n))
+
+
+def _is_int(value: Any) -> bool:
+    """An integer, not a bool (YAML's ``yes`` is True, which Python counts as 1)."""
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _is_name(value: Any) -> bool:
+    return isinstance(value, str) and bool(value.strip())
 
 
 def _expect(cond: bool, message: str) -> None:
@@ -132,15 +146,18 @@ def build_experiment(file_fields: Mapping[str, Any], cli_fields: Mapping[str, An
 def _checked(exp: Experiment) -> Experiment:
     _expect(isinstance(exp.algo, list) and exp.algo, "No algorithm given (--algo a,b)")
     _expect(isinstance(exp.env, list) and exp.env, "No environment given (--env e1,e2)")
+    for key in ("algo", "env"):
+        names = getattr(exp, key)
+        _expect(all(map(_is_name, names)), f"'{key}' must be a list of names, got {names!r}")
     for name in ("steps", "eval_every", "eval_episodes", "checkpoint_every"):
         value = getattr(exp, name)
         _expect(
-            isinstance(value, int) and not isinstance(value, bool) and value > 0,
+            _is_int(value) and value > 0,
             f"--{name.replace('_', '-')} must be a positive integer, got {value!r}",
         )
     if exp.workers is not None:
         _expect(
-            isinstance(exp.workers, int) and exp.workers > 0,
+            _is_int(exp.workers) and exp.workers > 0,
             f"--workers must be a positive integer, got {exp.workers!r}",
         )
     _expect(
@@ -161,7 +178,22 @@ def _checked(exp: Experiment) -> Experiment:
     _expect(isinstance(exp.config, Mapping), "'config' must be a mapping {algo: {key: value}}")
     _expect(isinstance(exp.variants, Mapping), "'variants' must be a mapping {name: {algo: ..}}")
     _expect(isinstance(exp.env_options, Mapping), "'env_options' must be a mapping")
-    _expect(exp.experiment and "/" not in exp.experiment, f"Bad experiment name {exp.experiment!r}")
+    for name, block in exp.config.items():
+        _expect(
+            isinstance(block, Mapping),
+            f"'config' block '{name}' must be a mapping of key: value, got {block!r}",
+        )
+    _expect(
+        _is_name(exp.experiment)
+        and exp.experiment not in (".", "..")
+        and not any(sep in exp.experiment for sep in "/\\"),
+        f"Bad experiment name {exp.experiment!r}: a folder name (no '/', not '.' or '..')",
+    )
+    _expect(_is_name(exp.out), f"'out' must be a folder path, got {exp.out!r}")
+    _expect(
+        exp.preset is None or _is_name(exp.preset),
+        f"'preset' must be a preset name, got {exp.preset!r}",
+    )
     exp.seed_values()
     return exp
 
@@ -189,6 +221,19 @@ def _variants(exp: Experiment) -> dict[str, Variant]:
         )
         extra = sorted(set(spec) - {"algo", "preset", "config"})
         _expect(not extra, f"variant '{name}': unknown field(s) {extra} (algo, preset, config)")
+        _expect(
+            _is_name(spec["algo"]),
+            f"variant '{name}': 'algo' must name a plugin, got {spec['algo']!r}",
+        )
+        preset = spec.get("preset")
+        _expect(
+            preset is None or _is_name(preset),
+            f"variant '{name}': 'preset' must be a preset name, got {preset!r}",
+        )
+        _expect(
+            isinstance(spec.get("config") or {}, Mapping),
+            f"variant '{name}': 'config' must be a mapping of key: value, got {spec['config']!r}",
+        )
         out[name] = Variant(
             name,
             registry.algorithm(spec["algo"]),

@@ -1,6 +1,7 @@
 # The embedded default experiment run by `make demo`: the paper's question in miniature.
 # AEAP (conservative N=3 and aggressive N=7), a fixed-size ensemble (GAMID, N=5), TD3 and SAC
-# on Pendulum-v1, 2 seeds each. Budgets are scaled down for about 10 minutes on 2 cores:
+# on Pendulum-v1, 2 seeds each. Budgets are scaled down to well under 10 minutes on 2 cores
+# (about 3 measured, README):
 # 8k steps, learning from step 1000, and a pruning check every 1000 steps (the paper: every
 # 10k of 1M), so AEAP visibly prunes within the run while GAMID keeps all its actors.
 experiment: demo

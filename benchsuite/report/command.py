@@ -166,6 +166,10 @@ def report_command(
     if paper:
         tables.append(paper_comparison_table(data))
     out = out or results / "report"
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:  # a file where the folder should be, no permission, ...
+        return _fail(f"cannot write the report to {out}: {exc.strerror or exc}")
     drawn = write_figures(data, out / "figures", time_clock) if figures else []
     written = _write_outputs(out, fmt, tables, drawn, warnings)
     _print_summary(console, fmt, tables, warnings, data, written, drawn)

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from tests.conftest import TINY, run_dir
 
 BASE = ["--algo", "td3", "--env", "Pendulum-v1", "--steps", "100"]
+E = "algo: [td3]\nenv: [Pendulum-v1]\nsteps: 100\n"  # a valid experiment file, quick to run
 
 
 def _without(args: list[str], flag: str) -> list[str]:
@@ -59,16 +62,69 @@ def test_wrong_option_type_is_a_usage_error(bench, tmp_path):
     "text, message",
     [
         ("algo: [td3\nenv: x", "Malformed YAML"),
-        ("algo: [td3]\nenv: [Pendulum-v1]\nstep: 5\n", "unknown field(s) ['step']"),
+        (E + "step: 5\n", "unknown field(s) ['step']"),
         ("- just\n- a list\n", "expected a mapping"),
+        (E + "seeds: '3'\n", "--seeds must be a positive integer, got '3'"),
+        (E + "seeds: 2.5\n", "--seeds must be a positive integer, got 2.5"),
+        (E + "seed_list: 3\n", "seed_list must be a list of integers, got 3"),
+        (E + "seed_list: [a]\n", "seed_list must be a list of integers, got ['a']"),
+        (E + "experiment: 5\n", "Bad experiment name 5"),
+        (E + "experiment: '..'\n", "Bad experiment name '..'"),
+        (E + "workers: true\n", "--workers must be a positive integer, got True"),
+        (E + "preset: [a]\n", "'preset' must be a preset name"),
+        ("algo: [1]\nenv: [Pendulum-v1]\n", "'algo' must be a list of names, got [1]"),
+        ("algo: [td3]\nenv: [1]\n", "'env' must be a list of names, got [1]"),
+        (E + "config:\n  td3:\n", "'config' block 'td3' must be a mapping of key: value"),
+        (E + "config:\n  td3: [1]\n", "'config' block 'td3' must be a mapping"),
+        (
+            "algo: [v]\nenv: [Pendulum-v1]\nsteps: 100\nvariants:\n  v: {algo: td3, config: [1]}\n",
+            "variant 'v': 'config' must be a mapping",
+        ),
+        (
+            "algo: [v]\nenv: [Pendulum-v1]\nsteps: 100\nvariants:\n  v: {algo: 5}\n",
+            "variant 'v': 'algo' must name a plugin, got 5",
+        ),
+        (
+            "algo: [v]\nenv: [Pendulum-v1]\nsteps: 100\nvariants:\n  v: {algo: td3, preset: 5}\n",
+            "variant 'v': 'preset' must be a preset name, got 5",
+        ),
     ],
 )
 def test_bad_experiment_file(bench, tmp_path, text, message):
     exp = tmp_path / "exp.yaml"
     exp.write_text(text)
     result = bench("run", str(exp), "--out", str(tmp_path / "r"))
-    assert result.code == 2 and message in result.err, result.err
+    assert result.code == 2 and message in " ".join(result.err.split()), result.err
+    assert "Traceback" not in result.err
     assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("out, shown", [("5", "5"), ("null", "None"), ("''", "''")])
+def test_bad_out_field_in_an_experiment_file(bench, tmp_path, monkeypatch, out, shown):
+    monkeypatch.chdir(tmp_path)  # no --out: the file's own field is used
+    (tmp_path / "exp.yaml").write_text(E + f"out: {out}\n")
+    result = bench("run", "exp.yaml")
+    assert result.code == 2, result.out
+    assert f"'out' must be a folder path, got {shown}" in result.err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["exp.yaml"]
+
+
+@pytest.mark.parametrize("flag", ["--run-timeout", "--ray-cpus-per-run"])
+@pytest.mark.parametrize("value", ["nan", "inf", "0", "-1"])
+def test_timeouts_and_cpus_must_be_positive_and_finite(bench, tmp_path, flag, value):
+    result = bench("run", *BASE, flag, value, "--out", str(tmp_path / "r"))
+    assert result.code == 2, result.err
+    assert f"{flag} must be a positive number" in result.err
+    assert not (tmp_path / "r").exists()
+
+
+def test_report_into_a_file_is_refused_and_the_file_kept(bench, tmp_path):
+    demo = Path(__file__).resolve().parents[2] / "results" / "reference" / "demo"
+    target = tmp_path / "report"
+    target.write_text("mine")
+    result = bench("report", str(demo), "--no-figures", "--out", str(target))
+    assert result.code == 2 and "cannot write the report to" in " ".join(result.err.split())
+    assert target.read_text() == "mine"
 
 
 def test_missing_experiment_file(bench, tmp_path):
@@ -96,7 +152,7 @@ def test_foreign_files_in_run_folder_are_refused(bench, tmp_path):
 
 def test_config_block_with_a_typo_is_refused(bench, tmp_path):
     exp = tmp_path / "exp.yaml"
-    exp.write_text("algo: [td3]\nenv: [Pendulum-v1]\nconfig:\n  td33: {gamma: 0.9}\n")
+    exp.write_text(E + "config:\n  td33: {gamma: 0.9}\n")
     result = bench("run", str(exp), "--out", str(tmp_path / "r"))
     assert result.code == 2, result.err
     assert "'config' names unknown algorithms: ['td33']" in " ".join(result.err.split())
