@@ -141,6 +141,11 @@ def read_ensemble_run(rdir: Path, n_members: int) -> tuple[list[dict], list[dict
     return metrics, events
 
 
+def check_steps(rdir: Path) -> list[int]:
+    """The steps of the run's pruning checks (``prune_check`` events), in order."""
+    return [e["step"] for e in read_jsonl(rdir / "events.jsonl") if e["type"] == "prune_check"]
+
+
 def prunes(events: list[dict]) -> list[dict]:
     """The ``prune`` events among ``events`` (each pruning check also records a
     ``prune_check`` event)."""

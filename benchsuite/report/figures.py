@@ -181,11 +181,11 @@ def learning_curves(data: Dataset, out_dir: Path) -> FigureFile:
     return _save(fig, out_dir, "learning_curves", "Learning curves", caption)
 
 
-def wallclock_scatter(data: Dataset, out_dir: Path, clock: Clock = "wall") -> FigureFile:
+def wallclock_figure(data: Dataset, clock: Clock = "wall") -> Figure:
     """Final score vs training time per done run, with each method's mean (Fig. 7).
 
     A method whose timings on a task are unfair (:mod:`benchsuite.report.timing`) has its
-    mean drawn as a hollow square, with a note in the subplot.
+    mean drawn as a hollow square, labelled with the unfair mark, with a note in the subplot.
     """
     clock_name = "wall-clock" if clock == "wall" else "CPU time"
     fig, axes = _subplots(len(data.tasks), f"Final score vs training {clock_name}")
@@ -223,6 +223,13 @@ def wallclock_scatter(data: Dataset, out_dir: Path, clock: Clock = "wall") -> Fi
             ylabel=f"final {_ylabel(data, task)}",
         )
     _legend(fig, axes)
+    return fig
+
+
+def wallclock_scatter(data: Dataset, out_dir: Path, clock: Clock = "wall") -> FigureFile:
+    """The score-vs-training-time figure (:func:`wallclock_figure`) as PNG and PDF."""
+    fig = wallclock_figure(data, clock)
+    clock_name = "wall-clock" if clock == "wall" else "CPU time"
     caption = (
         "Small dots: done runs; large dots: their mean. Upper left is better. "
         "A hollow square marks a mean whose timings are unfair: those runs got clearly less "

@@ -11,6 +11,9 @@ from rich.console import Console
 from benchsuite import BuildContext, harness, registry
 from benchsuite.config import from_dict
 from benchsuite.report import report_command
+from benchsuite.report.dataset import FinalRule, build_dataset
+from benchsuite.report.figures import active_actors_figure
+from benchsuite.report.loader import load_results
 from benchsuite.results import read_jsonl
 from tests.conftest import one_spec, read_ensemble_run, run_dir, untimed_metrics
 
@@ -74,6 +77,15 @@ def test_report_knows_an_ensemble_pruned_to_one_before_its_first_evaluation(tmp_
     out = tmp_path / "report"
     assert report_command(tmp_path, out=out, console=console, fmt="md", reps=50) == 0
     assert (out / "figures" / "active_actors.png").exists()
+    # Without its prune events (which alone would put the task in the figure) the run is still
+    # drawn: its curve comes from the plugin's declaration, not from active_actors > 1.
+    (spec.run_dir / "events.jsonl").write_text("")
+    data = build_dataset(load_results(tmp_path).runs, FinalRule("lastK", 3))
+    assert data.runs[0].ensemble
+    fig = active_actors_figure(data)
+    assert fig is not None
+    assert [line.get_label() for line in fig.axes[0].get_lines()] == ["aeap"]
+    assert fig.axes[0].get_lines()[0].get_ydata().tolist() == [1.0]
 
 
 def test_finished_run_keeps_a_policy_that_reproduces_its_last_evaluation(tmp_path):

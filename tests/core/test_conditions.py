@@ -45,7 +45,11 @@ def test_meter_counts_live_siblings_per_interval(tmp_path: Path) -> None:
     meter.sample()
     record = meter.interval(cpu_s=1.5, wall_s=3.0)
     assert record["co_runners"] == 1.0 and record["cpu_share"] == 0.5
-    assert record["load_avg"] is None or record["load_avg"] >= 0
+    # The mean of the two samples of the 1-minute load average (None where there is none).
+    if hasattr(os, "getloadavg"):
+        assert isinstance(record["load_avg"], float) and record["load_avg"] >= 0
+    else:
+        assert record["load_avg"] is None
     assert meter.interval(cpu_s=0.0, wall_s=0.0) == {
         "cpu_share": None, "load_avg": None, "co_runners": None,
     }

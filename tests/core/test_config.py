@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import fnmatch
 from dataclasses import dataclass
 from typing import Literal
 
 import pytest
+import yaml
 
 from benchsuite import AlgorithmPlugin, UserError, param, registry
 from benchsuite.config import (
@@ -110,6 +112,16 @@ def test_every_numeric_key_of_every_plugin_declares_its_range(name):
     check_ranges(plugin.config_cls(), "(defaults)")
     for preset in plugin.presets:
         check_ranges(plugin.resolve_config("Hopper-v5", preset), f"(preset {preset})")
+    if plugin.env_overrides_file is None:
+        return
+    listed = [i for env in registry.env_plugins() for i in env.listed_ids()]
+    for pattern in yaml.safe_load(plugin.env_overrides_file.read_text()) or {}:
+        ids = [i for i in listed if i == pattern or fnmatch.fnmatch(i, pattern)]
+        assert ids, f"{plugin.env_overrides_file.name}: '{pattern}' matches no listed env id"
+        for env_id in ids:
+            for preset in (None, *plugin.presets):
+                config = plugin.resolve_config(env_id, preset)
+                check_ranges(config, f"({plugin.env_overrides_file.name}:{env_id}, {preset})")
 
 
 @dataclass(frozen=True)

@@ -87,7 +87,7 @@ def test_conditions_recorded_per_interval_and_pinning(bench, tmp_path: Path) -> 
         for record in records:
             assert set(CONDITION_KEYS) <= set(record)
             assert 0 < record["cpu_share"] < 4 and 0 <= record["co_runners"] <= 1
-            assert record["load_avg"] is None or record["load_avg"] >= 0
+            assert (record["load_avg"] is None) == (not hasattr(os, "getloadavg"))
         assert 0 < records[0]["time_train_cpu_s"] < records[1]["time_train_cpu_s"]
         summary = _summary(folder)
         assert summary["time_train_cpu_s"] == records[-1]["time_train_cpu_s"]

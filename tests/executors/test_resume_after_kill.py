@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -66,11 +65,47 @@ def _bench(out: Path, *extra: str, algo: str = "td3") -> subprocess.CompletedPro
     )
 
 
-def _wait_for(predicate, timeout: float = 120.0) -> None:
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        assert time.monotonic() < deadline, "timed out waiting"
-        time.sleep(0.1)
+# Loaded by every Python process of a `bench run` started with `_at_step_env` (the spawned run
+# processes too, through PYTHONPATH): at a given step the run process itself SIGKILLs its
+# process group (the `bench run` parent and itself), or sends SIGTERM to the parent and waits
+# until the parent's stop request reaches it. The point is a step count, never how fast the
+# test polls or the run trains, so the tests hold on a busy machine and on a fast one.
+SITECUSTOMIZE = """
+import os
+if os.environ.get("BENCH_TEST_KILL_AT") or os.environ.get("BENCH_TEST_SIGTERM_AT"):
+    import signal, time
+    from benchsuite import harness
+    from benchsuite.stopping import STOP_FILE
+
+    _train_chunk = harness.ActiveRun.train_chunk
+
+    def train_chunk(self, n_steps):
+        _train_chunk(self, n_steps)
+        kill_at = int(os.environ.get("BENCH_TEST_KILL_AT") or 0)
+        term_at = int(os.environ.get("BENCH_TEST_SIGTERM_AT") or 0)
+        if kill_at and self.state.step >= kill_at:
+            os.killpg(os.getpgid(0), signal.SIGKILL)
+        if term_at and self.state.step >= term_at and not (self.dir / STOP_FILE).exists():
+            os.kill(os.getppid(), signal.SIGTERM)
+            deadline = time.monotonic() + 120
+            while not (self.dir / STOP_FILE).exists() and time.monotonic() < deadline:
+                time.sleep(0.05)
+
+    harness.ActiveRun.train_chunk = train_chunk
+"""
+
+
+def _at_step_env(tmp_path: Path, **at: int) -> dict[str, str]:
+    """The environment for a `bench run` that is killed or stopped at a step (SITECUSTOMIZE):
+    ``kill=1100`` or ``sigterm=400``."""
+    hooks = tmp_path / "hooks"
+    hooks.mkdir(exist_ok=True)
+    (hooks / "sitecustomize.py").write_text(SITECUSTOMIZE)
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(hooks), *filter(None, [env.get("PYTHONPATH")])])
+    for name, step in at.items():
+        env[f"BENCH_TEST_{name.upper()}_AT"] = str(step)
+    return env
 
 
 def _evals(out: Path, algo: str = "td3") -> list[dict]:
@@ -83,18 +118,19 @@ def test_sigkill_then_rerun_matches_uninterrupted_run(tmp_path, algo):
     assert _bench(reference, algo=algo).returncode == 0
 
     crashed = tmp_path / "crashed"
-    proc = subprocess.Popen(
+    # The run SIGKILLs its whole process group when training reaches step 1200 (before that
+    # step's evaluation): past the checkpoint of step 800 and the evaluation of step 1000.
+    proc = subprocess.run(
         [*BENCH, "run", "--algo", algo, *ARGS, "--out", str(crashed)],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
+        capture_output=True,
         start_new_session=True,
+        env=_at_step_env(tmp_path, kill=1100),
+        timeout=300,
     )
-    # Kill the whole process group once a checkpoint exists and training has gone past it.
-    marker = _run_dir(crashed, algo) / "checkpoint" / "harness.pt"
-    _wait_for(lambda: marker.exists() and len(_evals(crashed, algo)) >= 3)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    assert proc.returncode == -signal.SIGKILL, proc.stderr
     assert not (_run_dir(crashed, algo) / "summary.json").exists()
+    assert [m["step"] for m in _evals(crashed, algo)] == [200, 400, 600, 800, 1000]
+    assert (_run_dir(crashed, algo) / "checkpoint" / "harness.pt").exists()
 
     rerun = _bench(crashed, algo=algo)
     assert rerun.returncode == 0, rerun.stderr
@@ -111,20 +147,19 @@ def test_sigkill_then_rerun_matches_uninterrupted_run(tmp_path, algo):
 
 def test_sigterm_checkpoints_marks_interrupted_and_resumes(tmp_path):
     out = tmp_path / "r"
-    proc = subprocess.Popen(
+    # At step 400 the run sends SIGTERM to the `bench run` parent (only), which forwards a stop
+    # request; the run waits for it, so it stops at the next chunk boundary: step 400.
+    proc = subprocess.run(
         [*BENCH, "run", "--algo", "td3", *ARGS, "--out", str(out)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
+        capture_output=True,
         text=True,
+        env=_at_step_env(tmp_path, sigterm=400),
+        timeout=300,
     )
-    _wait_for(lambda: len(_evals(out)) >= 1)
-    proc.send_signal(signal.SIGTERM)  # to the parent only: it forwards a stop request
-    stdout, _ = proc.communicate(timeout=120)
-    assert proc.returncode == 130, stdout
+    assert proc.returncode == 130, proc.stdout + proc.stderr
     summary = json.loads((_run_dir(out) / "summary.json").read_text())
     assert summary["status"] == "interrupted"
-    stopped_at = summary["steps_done"]
-    assert 0 < stopped_at < 1600
+    assert summary["steps_done"] == 400
     assert (_run_dir(out) / "checkpoint" / "harness.pt").exists()
     status = subprocess.run([*BENCH, "status", str(out)], capture_output=True, text=True)
     assert "interrupted" in status.stdout

@@ -5,7 +5,14 @@ from __future__ import annotations
 import pytest
 
 from benchsuite import harness
-from tests.conftest import TINY, one_spec, read_ensemble_run, run_dir, untimed_metrics
+from tests.conftest import (
+    TINY,
+    check_steps,
+    one_spec,
+    read_ensemble_run,
+    run_dir,
+    untimed_metrics,
+)
 
 ENSEMBLE_KEYS = {
     "active_actors", "actor_interactions", "actor_updates", "active_mask", "epsilon",
@@ -22,13 +29,15 @@ def test_cli_smoke_run_writes_ensemble_metrics(bench, tmp_path, algo):
         "--out", str(tmp_path),
     )
     assert result.code == 0, result.out + result.err
-    metrics, events = read_ensemble_run(run_dir(tmp_path, "Pendulum-v1", algo), n_members=5)
+    rdir = run_dir(tmp_path, "Pendulum-v1", algo)
+    metrics, events = read_ensemble_run(rdir, n_members=5)
     assert [m["step"] for m in metrics] == [150, 300]
     assert ENSEMBLE_KEYS <= set(metrics[-1])
     assert sum(metrics[-1]["actor_interactions"]) == 300 - 100  # none in the warm-up
     if algo == "gamid":
-        assert not events
-    else:  # checks at t = 200 and 300 (past learning_starts = 100)
+        assert not events and check_steps(rdir) == []
+    else:  # checks at t = 200 and 300 (past learning_starts = 100); any prune is at one
+        assert check_steps(rdir) == [200, 300]
         assert all(e["step"] in (200, 300) for e in events)
 
 

@@ -26,6 +26,7 @@ from benchsuite.results import read_jsonl
 from tests.conftest import (
     TINY,
     build_on_pendulum,
+    check_steps,
     one_spec,
     point_goal_task,
     prunes,
@@ -71,13 +72,15 @@ def test_cli_smoke_run_writes_ensemble_metrics(bench, tmp_path, algo, extra):
         "--out", str(tmp_path), *TINY, *extra,
     )  # fmt: skip
     assert result.code == 0, result.out + result.err
-    metrics, events = read_ensemble_run(run_dir(tmp_path, "Pendulum-v1", algo), n_members=4)
+    rdir = run_dir(tmp_path, "Pendulum-v1", algo)
+    metrics, events = read_ensemble_run(rdir, n_members=4)
     assert [m["step"] for m in metrics] == [150, 300]
     assert ENSEMBLE_KEYS <= set(metrics[-1])
     assert sum(metrics[-1]["actor_interactions"]) == 300 - 100
     if algo == "pmoe":
-        assert events == []
+        assert events == [] and check_steps(rdir) == []
     else:  # checks at t = 200 and 300 (t = 100 is the end of the freeze period)
+        assert check_steps(rdir) == [200, 300]
         assert all(e["step"] in (200, 300) for e in events)
 
 

@@ -15,6 +15,7 @@ import pytest
 from rich.console import Console
 
 from benchsuite.report import report_command
+from benchsuite.results import read_jsonl
 from tests.support.synthetic import SyntheticRun, write_runs
 
 REPS = 200
@@ -98,7 +99,14 @@ def test_final_mode_changes_scores(module_results: Path, tmp_path: Path) -> None
         scores[mode] = frame.loc[("Hopper-v4", "td3"), "mean"]
         notes = (tmp_path / mode / "notes.txt").read_text()  # CSV has no room for notes
         assert ("the best evaluation" in notes) == (mode == "best")
-    assert scores["best"] >= scores["last"]
+    runs = [
+        [line["eval_return_mean"] for line in read_jsonl(path)]
+        for path in sorted(module_results.glob("**/Hopper-v4/td3/seed-*/metrics.jsonl"))
+    ]
+    assert len(runs) >= 2
+    assert scores["last"] == pytest.approx(np.mean([r[-1] for r in runs]))
+    assert scores["best"] == pytest.approx(np.mean([max(r) for r in runs]))
+    assert scores["best"] > scores["last"]  # the synthetic curves are noisy: best beats last
 
 
 def test_aggregate_and_improvement(module_results: Path, tmp_path: Path) -> None:

@@ -10,13 +10,15 @@ import pytest
 
 from benchsuite.report.command import report_command
 from benchsuite.report.dataset import FinalRule, build_dataset
+from benchsuite.report.figures import wallclock_figure
 from benchsuite.report.loader import load_results
-from benchsuite.report.tables import efficiency_table
+from benchsuite.report.tables import UNFAIR_MARK, efficiency_table
 from benchsuite.report.timing import (
     CO_RUNNER_GAP_LIMIT,
     SHARE_RATIO_LIMIT,
     CellConditions,
     timing_conditions,
+    train_time,
     unfair_reason,
 )
 from tests.report.conftest import write_results
@@ -130,6 +132,29 @@ def test_efficiency_table_marks_notes_and_cpu_clock(tmp_path: Path) -> None:
 def test_bad_clock_is_refused(tmp_path: Path) -> None:
     root = _grid(tmp_path / "r", {})
     assert report_command(root, out=tmp_path / "o", figures=False, clock="gpu") == 2
+
+
+def test_wallclock_figure_marks_the_unfair_mean(tmp_path: Path) -> None:
+    starved = {"cpu_share_mean": 0.5, "co_runners_mean": 1.0}
+    root = _grid(tmp_path / "r", {"td3": starved, "aeap": FAIR, "sac": FAIR})
+    data = build_dataset(load_results(root).runs, FinalRule())
+    fig = wallclock_figure(data, clock="cpu")
+    (ax,) = fig.axes
+    means = {c.get_label(): c for c in ax.collections if not c.get_label().startswith("_")}
+    assert set(means) == {f"td3 {UNFAIR_MARK}", "aeap", "sac"}
+    hollow = means[f"td3 {UNFAIR_MARK}"]
+    assert hollow.get_facecolor().size == 0  # fc="none": a hollow square
+    assert all(means[m].get_facecolor().size > 0 for m in ("aeap", "sac"))
+    td3_runs = data.done_runs("Hopper-v5", "td3")
+    assert hollow.get_offsets()[0][0] == pytest.approx(
+        sum(train_time(r, "cpu") for r in td3_runs) / len(td3_runs)
+    )
+    assert [t.get_text() for t in ax.texts] == [
+        f"{UNFAIR_MARK} unfair timing (1): see the efficiency table"
+    ]
+    assert ax.get_xlabel() == "training time [CPU-s]"
+    legend = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert f"td3 {UNFAIR_MARK}" in legend
 
 
 @pytest.mark.slow
