@@ -232,8 +232,12 @@ def status(
     queues = eta.read_queues(results)
     known = [*progress, *(p for q in queues for p in q.progress)]  # rates to estimate from
     table = Table(title=f"runs under {results}")
-    for column in ("run", "state", "progress", "steps", "ETA", "cause"):
-        table.add_column(column)
+    # On a narrow terminal the run's label folds onto more lines rather than losing its end
+    # (which names the algorithm and seed); the short columns keep their width.
+    table.add_column("run", overflow="fold", min_width=16)
+    for column in ("state", "progress", "steps", "ETA"):
+        table.add_column(column, no_wrap=True)
+    table.add_column("cause", overflow="fold")
     for s, p in zip(states, progress, strict=True):
         running = s.state is RunState.RUNNING
         left = eta.format_duration(eta.seconds_left(p, known)) if running else ""

@@ -55,18 +55,22 @@ def _eta(run: RunProgress, seconds: float | None) -> str:
 
 
 def status_table(specs: Sequence[RunSpec], since: float = 0.0, workers: int = 1) -> Group:
-    """The live view: one row per run (bar, steps, steps/s, ETA, last return), grid line."""
+    """The live view: one row per run (bar, steps, steps/s, ETA, the last evaluation's return),
+    and the grid line."""
     progress = [progress_of(spec, since) for spec in specs]
     ends = finish_times(progress, workers)
     table = Table(title="bench run", expand=False)
-    for column in ("run", "state", "progress", "steps", "steps/s", "ETA", "last eval return"):
-        table.add_column(column, justify="left" if column in ("run", "progress") else "right")
+    # A narrow terminal folds the run's label (never cuts it) and the long headers.
+    table.add_column("run", overflow="fold", min_width=16)
+    for column in ("state", "progress", "steps", "steps/s", "ETA", "return"):
+        justify = "left" if column == "progress" else "right"
+        table.add_column(column, justify=justify, no_wrap=column in ("state", "steps", "ETA"))
     for spec, run, end in zip(specs, progress, ends, strict=True):
         status = peek_status(spec.run_dir)
         table.add_row(
             spec.label,
             run.state.value,
-            ProgressBar(total=max(1, run.steps), completed=run.step, width=20),
+            ProgressBar(total=max(1, run.steps), completed=run.step, width=10),
             f"{run.step:,}/{run.steps:,}",
             _number(status.sps if status else None),
             _eta(run, end),

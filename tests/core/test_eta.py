@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from benchsuite import eta
+from benchsuite import cli, eta
 from benchsuite.eta import RunProgress
 from benchsuite.lock import RunLock
 from benchsuite.progress import ProgressView
@@ -137,6 +137,43 @@ def test_bench_status_shows_queue_and_eta(bench, tmp_path: Path) -> None:
     assert [r["label"] for r in queue["runs"]] == [
         "default/Pendulum-v1/td3/seed-0", "default/Pendulum-v1/td3/seed-1",
     ]
+
+
+def _first_column(text: str) -> str:
+    """The first column's text of a rich table's body rows, its lines joined (the header's
+    lines are drawn with ┃, not │)."""
+    cells = [line.split("│")[1].strip() for line in text.splitlines() if line.startswith("│")]
+    return "".join(cells)
+
+
+def test_bench_status_folds_long_run_labels_on_a_narrow_terminal(
+    bench, tmp_path: Path, monkeypatch
+) -> None:
+    """An 80-column terminal shows every label whole (folded), never cut to "paper_stu…"."""
+    fields = dict(algo=["aeap"], env=["Pendulum-v1"], steps=1000, experiment="a_long_study_name")
+    specs = [one_spec(tmp_path, seed_list=[s], **fields) for s in (0, 1)]
+    for spec in specs:
+        prepare_run_dir(spec)
+        _status(spec, state="interrupted", step=500)
+    monkeypatch.setattr(cli.console, "width", 80)
+    result = bench("status", str(tmp_path))
+    assert result.code == 0, result.err
+    assert "…" not in result.out
+    assert max(map(len, result.out.splitlines())) <= 80
+    assert _first_column(result.out) == "".join(f"{s.experiment}/{s.label}" for s in specs)
+
+
+def test_live_view_folds_long_run_labels_on_a_narrow_terminal(tmp_path: Path) -> None:
+    from benchsuite.progress import status_table
+
+    fields = dict(algo=["aeap"], env=["Pendulum-v1"], steps=1000, experiment="a_long_study_name")
+    specs = [one_spec(tmp_path, seed_list=[s], **fields) for s in (0, 1)]
+    out = io.StringIO()
+    Console(file=out, width=80, color_system=None).print(status_table(specs, workers=1))
+    assert "…" not in out.getvalue()
+    table_lines = out.getvalue().splitlines()[1:6]  # below the title: the table's right border
+    assert all(line.endswith(("┓", "┃", "┩", "│")) for line in table_lines), table_lines
+    assert _first_column(out.getvalue()) == "".join(s.label for s in specs)
 
 
 def test_live_view_has_bars_etas_and_the_grid_line(tmp_path: Path) -> None:
