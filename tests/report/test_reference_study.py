@@ -10,6 +10,7 @@ train times = the summaries.
 
 from __future__ import annotations
 
+import re
 from collections import defaultdict
 from pathlib import Path
 
@@ -137,3 +138,49 @@ def test_pruning_checks_are_the_files(study: tuple[Path, dict]) -> None:
         assert table.loc[key, "prunes"] == sum(e["pruned"] is not None for e in found)
         ratios = [e["max_distance"] / e["zeta"] for e in found]
         assert table.loc[key, "checks_under_zeta"] == sum(r < 1 for r in ratios)
+
+
+DOC = Path(__file__).resolve().parents[2] / "docs" / "reproduction.md"
+
+
+def _doc_tables(kind: str) -> dict[tuple[str, str], list[str]]:
+    """The rows of docs/reproduction.md's tables whose header reads ``| <task>, 50k steps |
+    <kind> |``, keyed by (task, algorithm label), each its remaining cells."""
+    rows: dict[tuple[str, str], list[str]] = {}
+    task = None
+    for line in DOC.read_text().splitlines():
+        cells = [c.strip() for c in line.strip("| ").split("|")] if line.startswith("|") else []
+        if len(cells) > 1 and cells[0].endswith(", 50k steps") and cells[1] == kind:
+            task = cells[0].removesuffix(", 50k steps")
+        elif not cells:
+            task = None
+        elif task is not None and not set(cells[0]) <= {"-"}:
+            label = cells[0].split(" (n=")[0]
+            rows[(task, label)] = cells[1:]
+    return rows
+
+
+def _mean_std(values: list[float]) -> str:
+    return f"{np.mean(values):,.0f} ± {np.std(values):,.0f}"
+
+
+def test_the_docs_tables_quote_the_committed_runs(study: tuple[Path, dict]) -> None:
+    """docs/reproduction.md's Table 2 and CPU-time tables hold exactly the committed MuJoCo
+    runs: a row per (task, algorithm), its seeds, mean ± std of the last-3 scores and of the
+    training CPU seconds. Commit runs and their reading together."""
+    _, runs = study
+    mujoco = {key: cell for key, cell in runs.items() if key[0] in ("Hopper-v5", "Walker2d-v5")}
+    scores, cpu = _doc_tables("seeds"), _doc_tables("CPU-s per run")
+    assert set(scores) == set(mujoco) and set(cpu) == set(mujoco)
+    for key, cell in mujoco.items():
+        finals = [np.mean([m["eval_return_mean"] for m in r["metrics"][-LAST_K:]]) for r in cell]
+        assert scores[key][:2] == [str(len(cell)), _mean_std(finals)], key
+        times = [r["summary"].time_train_cpu_s for r in cell]
+        assert cpu[key][0] == _mean_std(times), key
+
+
+def test_the_docs_figures_exist() -> None:
+    links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", DOC.read_text())
+    assert links
+    for link in links:
+        assert (DOC.parent / link).is_file(), link
