@@ -184,3 +184,26 @@ def test_the_docs_figures_exist() -> None:
     assert links
     for link in links:
         assert (DOC.parent / link).is_file(), link
+
+
+BANDIT = STUDY.parent / "bandit_selection"
+
+
+@pytest.mark.skipif(not BANDIT.is_dir(), reason="no committed bandit study")
+def test_the_committed_bandit_study_gives_the_docs_replicate(tmp_path: Path) -> None:
+    """`bench report` on the committed bandit runs: each strategy's count on the global
+    optimum is its runs' last evaluations over 0.5, and the doc's replicate table says so."""
+    args = ["report", str(BANDIT), "--format", "csv", "--no-figures", "--out", str(tmp_path)]
+    result = CliRunner().invoke(cli.app, args)
+    assert result.exit_code == 0, result.output
+    table = pd.read_csv(tmp_path / "bandit.csv").set_index("algorithm")
+    doc = DOC.read_text()
+    for algo, row in table.iterrows():
+        finals = [
+            list(read_jsonl(d / METRICS_FILE))[-1]["eval_return_mean"]
+            for d in find_run_dirs(BANDIT / "Bandit1D-v0" / algo)
+        ]
+        assert (row["runs"], row["on_global_runs"]) == (len(finals), sum(f > 0.5 for f in finals))
+        share = f"{row['on_global_runs']}/{row['runs']} = {row['on_global_share']:.0%}"
+        ci = f"[{row['on_global_ci_low']:.0%}, {row['on_global_ci_high']:.0%}]".replace("%", "")
+        assert f"| {share} | {ci}% |" in doc, (algo, share, ci)
