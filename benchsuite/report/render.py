@@ -233,7 +233,9 @@ def to_rich(table: Table) -> RichTable:
         show_lines=False,
     )
     for column in table.header:
-        out.add_column(escape(column))
+        # A narrow terminal folds a long cell (an algorithm label) onto more lines instead of
+        # cutting it to "aeap-aggressive[aggr…"; the report files always hold it whole.
+        out.add_column(escape(column), overflow="fold")
     for group, rows in _groups(table):
         if group:
             out.add_section()

@@ -380,3 +380,26 @@ def test_synthetic_runs_have_the_real_runs_files_and_keys(
         real_events = list(read_jsonl(real / EVENTS_FILE))
         assert bool(fake_events) == bool(real_events) == (n_actors > 1)
         assert _keys(fake_events) == _keys(real_events)
+
+
+def test_terminal_tables_fold_long_labels_at_80_columns(tmp_path: Path) -> None:
+    """The tables `bench report` prints keep every algorithm label whole on an 80-column
+    terminal (folded onto more lines), never cut to "aeap-aggressive[aggr…"."""
+    import io
+
+    from rich.console import Console
+
+    from benchsuite.report import report_command
+
+    out = io.StringIO()
+    console = Console(file=out, width=80, color_system=None)
+    assert report_command(DEMO, out=tmp_path, console=console, figures=False, reps=50) == 0
+    text = out.getvalue()
+    assert "…" not in text
+    assert max(map(len, text.splitlines())) <= 80
+    # The aggregate table's first column, its lines joined, lists the labels in full.
+    aggregate = text.split("Aggregate normalised score", 1)[1].split("└", 1)[0]
+    cells = [line.split("│")[1].strip() for line in aggregate.splitlines() if line.startswith("│")]
+    assert "".join(cells) == "".join(
+        ["aeap-aggressive[aggressive]", "aeap-conservative[conservative]", "gamid", "sac", "td3"]
+    )
