@@ -207,3 +207,50 @@ def test_the_committed_bandit_study_gives_the_docs_replicate(tmp_path: Path) -> 
         share = f"{row['on_global_runs']}/{row['runs']} = {row['on_global_share']:.0%}"
         ci = f"[{row['on_global_ci_low']:.0%}, {row['on_global_ci_high']:.0%}]".replace("%", "")
         assert f"| {share} | {ci}% |" in doc, (algo, share, ci)
+
+
+FETCH = STUDY.parent / "paper_study_fetch"
+
+
+@pytest.mark.skipif(not FETCH.is_dir(), reason="no committed FetchReach runs")
+def test_the_docs_fetch_table_quotes_the_committed_runs(tmp_path: Path) -> None:
+    """`bench report` reads the committed FetchReach runs without a warning, scores them by
+    success rate, and docs/reproduction.md's FetchReach table holds exactly those runs: seeds,
+    the last-3 success rate (mean ± std), the first evaluation at 0.9 or more, CPU seconds."""
+    args = ["report", str(FETCH), "--format", "csv", "--no-figures", "--out", str(tmp_path)]
+    result = CliRunner().invoke(cli.app, args)
+    assert result.exit_code == 0 and "warning" not in result.output, result.output
+    table2 = pd.read_csv(tmp_path / "table2.csv").set_index("algorithm")
+    assert set(table2["score"]) == {"eval_success_rate"}
+    doc: dict[str, list[str]] = {}
+    in_table = False
+    for line in DOC.read_text().splitlines():
+        cells = [c.strip() for c in line.strip("| ").split("|")] if line.startswith("|") else []
+        if cells[:1] == ["FetchReach-v4, 20k steps"]:
+            in_table = True
+        elif not cells:
+            in_table = False
+        elif in_table and not set(cells[0]) <= {"-"}:
+            doc[cells[0]] = cells[1:]
+    cells: dict[str, list[dict]] = defaultdict(list)
+    for run_dir in find_run_dirs(FETCH):
+        summary = read_summary(run_dir)
+        assert summary.status is RunState.DONE and not (run_dir / "checkpoint").exists()
+        metrics = list(read_jsonl(run_dir / METRICS_FILE))
+        cells[_label(read_config(run_dir))].append({"summary": summary, "metrics": metrics})
+    assert set(doc) == set(cells) == set(table2.index)
+    for label, runs in cells.items():
+        finals = [np.mean([m["eval_success_rate"] for m in r["metrics"][-LAST_K:]]) for r in runs]
+        firsts = [
+            next((f"{m['step'] // 1000}k" for m in r["metrics"] if m["eval_success_rate"] >= 0.9),
+                 "never")
+            for r in runs
+        ]
+        cpu = [r["summary"].time_train_cpu_s for r in runs]
+        assert doc[label] == [
+            str(len(runs)),
+            f"{np.mean(finals):.2f} ± {np.std(finals):.2f}",
+            ", ".join(firsts),
+            _mean_std(cpu),
+        ], label
+        assert table2.loc[label, "mean"] == pytest.approx(np.mean(finals))
