@@ -46,6 +46,7 @@ from benchsuite.results import (
     RunSpec,
     RunState,
     RunSummary,
+    ended_state,
     last_recorded_step,
     move_aside,
     prepare_run_dir,
@@ -417,7 +418,8 @@ def execute(
 
 def _finished_summary(spec: RunSpec) -> RunSummary | None:
     """The summary of ``spec``'s run if it is done (else None), by the rule ``bench run``
-    plans by (``ledger.state_of``).
+    plans by (``ledger.state_of``: ``ended_state`` of the summary; ``prepare_run_dir`` has
+    already refused a folder holding another run).
 
     Read under the run's lock: a run is planned before its lock is taken, and another
     process may have finished it in between; running it again would truncate its files (a
@@ -428,9 +430,7 @@ def _finished_summary(spec: RunSpec) -> RunSummary | None:
         summary = read_summary(spec.run_dir)
     except ResultsFileError:
         return None
-    if summary is None or summary.status is not RunState.DONE or summary.run_id != spec.run_id:
-        return None
-    return summary
+    return summary if ended_state(summary) is RunState.DONE else None
 
 
 def _failed_with_damaged_checkpoints(run: ActiveRun) -> bool:

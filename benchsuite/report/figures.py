@@ -187,8 +187,7 @@ def wallclock_figure(data: Dataset, clock: Clock = "wall") -> Figure:
     A method whose timings on a task are unfair (:mod:`benchsuite.report.timing`) has its
     mean drawn as a hollow square, labelled with the unfair mark, with a note in the subplot.
     """
-    clock_name = "wall-clock" if clock == "wall" else "CPU time"
-    fig, axes = _subplots(len(data.tasks), f"Final score vs training {clock_name}")
+    fig, axes = _subplots(len(data.tasks), f"Final score vs training {_clock_name(clock)}")
     conditions = timing_conditions(data)
     for ax, task in zip(axes, data.tasks, strict=True):
         unfair = []
@@ -229,14 +228,18 @@ def wallclock_figure(data: Dataset, clock: Clock = "wall") -> Figure:
 def wallclock_scatter(data: Dataset, out_dir: Path, clock: Clock = "wall") -> FigureFile:
     """The score-vs-training-time figure (:func:`wallclock_figure`) as PNG and PDF."""
     fig = wallclock_figure(data, clock)
-    clock_name = "wall-clock" if clock == "wall" else "CPU time"
     caption = (
         "Small dots: done runs; large dots: their mean. Upper left is better. "
         "A hollow square marks a mean whose timings are unfair: those runs got clearly less "
         "CPU or ran beside more runs than another algorithm's on the task (see the "
         "efficiency table). " + data.rule.describe()
     )
-    return _save(fig, out_dir, "return_vs_wallclock", f"Final score vs {clock_name}", caption)
+    title = f"Final score vs {_clock_name(clock)}"
+    return _save(fig, out_dir, "return_vs_wallclock", title, caption)
+
+
+def _clock_name(clock: Clock) -> str:
+    return "wall-clock" if clock == "wall" else "CPU time"
 
 
 def _ensemble_tasks(data: Dataset, key: str) -> list[str]:
