@@ -157,3 +157,10 @@ def build_on_pendulum(build: Any, config: Any, seed: int = 0) -> Any:
     env = gym.make("Pendulum-v1")
     env.reset(seed=seed)
     return build(config, env, BuildContext(env_info=registry.env_info("Pendulum-v1"), seed=seed))
+
+
+def rich_first_column(text: str) -> str:
+    """The first column's text of the body rows of rich tables drawn in ``text``, its lines
+    joined (the header's lines are drawn with ┃, not │)."""
+    cells = [line.split("│")[1].strip() for line in text.splitlines() if line.startswith("│")]
+    return "".join(cells)

@@ -16,7 +16,7 @@ from benchsuite.eta import RunProgress
 from benchsuite.lock import RunLock
 from benchsuite.progress import ProgressView
 from benchsuite.results import STATUS_FILE, LiveStatus, RunState, prepare_run_dir, write_json
-from tests.conftest import one_spec
+from tests.conftest import one_spec, rich_first_column
 
 
 def test_queued_runs_start_on_the_first_free_worker() -> None:
@@ -139,13 +139,6 @@ def test_bench_status_shows_queue_and_eta(bench, tmp_path: Path) -> None:
     ]
 
 
-def _first_column(text: str) -> str:
-    """The first column's text of a rich table's body rows, its lines joined (the header's
-    lines are drawn with ┃, not │)."""
-    cells = [line.split("│")[1].strip() for line in text.splitlines() if line.startswith("│")]
-    return "".join(cells)
-
-
 def test_bench_status_folds_long_run_labels_on_a_narrow_terminal(
     bench, tmp_path: Path, monkeypatch
 ) -> None:
@@ -160,7 +153,7 @@ def test_bench_status_folds_long_run_labels_on_a_narrow_terminal(
     assert result.code == 0, result.err
     assert "…" not in result.out
     assert max(map(len, result.out.splitlines())) <= 80
-    assert _first_column(result.out) == "".join(f"{s.experiment}/{s.label}" for s in specs)
+    assert rich_first_column(result.out) == "".join(f"{s.experiment}/{s.label}" for s in specs)
 
 
 def test_live_view_folds_long_run_labels_on_a_narrow_terminal(tmp_path: Path) -> None:
@@ -173,7 +166,7 @@ def test_live_view_folds_long_run_labels_on_a_narrow_terminal(tmp_path: Path) ->
     assert "…" not in out.getvalue()
     table_lines = out.getvalue().splitlines()[1:6]  # below the title: the table's right border
     assert all(line.endswith(("┓", "┃", "┩", "│")) for line in table_lines), table_lines
-    assert _first_column(out.getvalue()) == "".join(s.label for s in specs)
+    assert rich_first_column(out.getvalue()) == "".join(s.label for s in specs)
 
 
 def test_live_view_has_bars_etas_and_the_grid_line(tmp_path: Path) -> None:

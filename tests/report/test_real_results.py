@@ -42,6 +42,7 @@ from benchsuite.results import (
     read_jsonl,
     read_summary,
 )
+from tests.conftest import rich_first_column
 from tests.support.synthetic import SyntheticRun, write_run
 
 DEMO = Path(__file__).resolve().parents[2] / "results" / "reference" / "demo"
@@ -399,7 +400,6 @@ def test_terminal_tables_fold_long_labels_at_80_columns(tmp_path: Path) -> None:
     assert max(map(len, text.splitlines())) <= 80
     # The aggregate table's first column, its lines joined, lists the labels in full.
     aggregate = text.split("Aggregate normalised score", 1)[1].split("└", 1)[0]
-    cells = [line.split("│")[1].strip() for line in aggregate.splitlines() if line.startswith("│")]
-    assert "".join(cells) == "".join(
+    assert rich_first_column(aggregate) == "".join(
         ["aeap-aggressive[aggressive]", "aeap-conservative[conservative]", "gamid", "sac", "td3"]
     )

@@ -143,15 +143,16 @@ def test_pruning_checks_are_the_files(study: tuple[Path, dict]) -> None:
 DOC = Path(__file__).resolve().parents[2] / "docs" / "reproduction.md"
 
 
-def _doc_tables(kind: str) -> dict[tuple[str, str], list[str]]:
-    """The rows of docs/reproduction.md's tables whose header reads ``| <task>, 50k steps |
-    <kind> |``, keyed by (task, algorithm label), each its remaining cells."""
+def _doc_tables(kind: str, budget: str = "50k") -> dict[tuple[str, str], list[str]]:
+    """The rows of docs/reproduction.md's tables whose header reads ``| <task>, <budget>
+    steps | <kind> |``, keyed by (task, algorithm label), each its remaining cells."""
     rows: dict[tuple[str, str], list[str]] = {}
     task = None
+    suffix = f", {budget} steps"
     for line in DOC.read_text().splitlines():
         cells = [c.strip() for c in line.strip("| ").split("|")] if line.startswith("|") else []
-        if len(cells) > 1 and cells[0].endswith(", 50k steps") and cells[1] == kind:
-            task = cells[0].removesuffix(", 50k steps")
+        if len(cells) > 1 and cells[0].endswith(suffix) and cells[1] == kind:
+            task = cells[0].removesuffix(suffix)
         elif not cells:
             task = None
         elif task is not None and not set(cells[0]) <= {"-"}:
@@ -222,16 +223,7 @@ def test_the_docs_fetch_table_quotes_the_committed_runs(tmp_path: Path) -> None:
     assert result.exit_code == 0 and "warning" not in result.output, result.output
     table2 = pd.read_csv(tmp_path / "table2.csv").set_index("algorithm")
     assert set(table2["score"]) == {"eval_success_rate"}
-    doc: dict[str, list[str]] = {}
-    in_table = False
-    for line in DOC.read_text().splitlines():
-        cells = [c.strip() for c in line.strip("| ").split("|")] if line.startswith("|") else []
-        if cells[:1] == ["FetchReach-v4, 20k steps"]:
-            in_table = True
-        elif not cells:
-            in_table = False
-        elif in_table and not set(cells[0]) <= {"-"}:
-            doc[cells[0]] = cells[1:]
+    doc = {label: row for (task, label), row in _doc_tables("seeds", "20k").items()}
     cells: dict[str, list[dict]] = defaultdict(list)
     for run_dir in find_run_dirs(FETCH):
         summary = read_summary(run_dir)
