@@ -210,22 +210,31 @@ def test_the_committed_bandit_study_gives_the_docs_replicate(tmp_path: Path) -> 
         assert f"| {share} | {ci}% |" in doc, (algo, share, ci)
 
 
-FETCH = STUDY.parent / "paper_study_fetch"
+FETCH_TABLES = {  # committed FetchReach experiment -> the task cell of its table's header
+    "paper_study_fetch": "FetchReach-v4",
+    "gamid_collapse": "gamid_collapse: FetchReach-v4",
+}
 
 
-@pytest.mark.skipif(not FETCH.is_dir(), reason="no committed FetchReach runs")
-def test_the_docs_fetch_table_quotes_the_committed_runs(tmp_path: Path) -> None:
+@pytest.mark.parametrize("experiment", list(FETCH_TABLES))
+def test_the_docs_fetch_tables_quote_the_committed_runs(tmp_path: Path, experiment: str) -> None:
     """`bench report` reads the committed FetchReach runs without a warning, scores them by
-    success rate, and docs/reproduction.md's FetchReach table holds exactly those runs: seeds,
-    the last-3 success rate (mean ± std), the first evaluation at 0.9 or more, CPU seconds."""
-    args = ["report", str(FETCH), "--format", "csv", "--no-figures", "--out", str(tmp_path)]
+    success rate, and docs/reproduction.md's table of that experiment holds exactly those runs:
+    seeds, the last-3 success rate (mean ± std), the first evaluation at 0.9 or more, CPU s."""
+    folder = STUDY.parent / experiment
+    if not folder.is_dir():
+        pytest.skip(f"no committed {experiment} runs")
+    args = ["report", str(folder), "--format", "csv", "--no-figures", "--out", str(tmp_path)]
     result = CliRunner().invoke(cli.app, args)
     assert result.exit_code == 0 and "warning" not in result.output, result.output
     table2 = pd.read_csv(tmp_path / "table2.csv").set_index("algorithm")
     assert set(table2["score"]) == {"eval_success_rate"}
-    doc = {label: row for (task, label), row in _doc_tables("seeds", "20k").items()}
+    doc = {
+        label: row for (task, label), row in _doc_tables("seeds", "20k").items()
+        if task == FETCH_TABLES[experiment]
+    }
     cells: dict[str, list[dict]] = defaultdict(list)
-    for run_dir in find_run_dirs(FETCH):
+    for run_dir in find_run_dirs(folder):
         summary = read_summary(run_dir)
         assert summary.status is RunState.DONE and not (run_dir / "checkpoint").exists()
         metrics = list(read_jsonl(run_dir / METRICS_FILE))

@@ -1,0 +1,23 @@
+# Why does gamid-pruned collapse on FetchReach-v4? (docs/reproduction.md, FetchReach section.)
+# In the study (paper_study_fetch.yaml) gamid-pruned pruned 5 -> 2 actors by the performance rule
+# and its success rate then fell from 1.0 to about 0.1, while unpruned GAMID (5 actors) stayed at
+# 1.0. The suspected cause: GAMID's repulsive kernel term, unbounded, pushes a small ensemble to
+# the corners of the action cube. Two cells test it, with everything else as in the study
+# (20k steps, HER, the Zoo's FetchReach settings, 2 seeds):
+#   gamid-n2           GAMID with 2 actors from the start, never pruned: if it fails too, the
+#                      actor count (not the act of pruning) is what breaks GAMID here;
+#   gamid-pruned-w001  gamid-pruned with the diversity weight 0.001 (the study's: 0.1): if it
+#                      keeps success 1.0, the diversity term's strength is what breaks it.
+#   bench run results/reference/gamid_collapse.yaml --out <folder>
+experiment: gamid_collapse
+algo: [gamid-n2, gamid-pruned-w001]
+env: [FetchReach-v4]
+seeds: 2
+steps: 20000
+eval_every: 2000
+eval_episodes: 10
+checkpoint_every: 4000
+workers: 1
+variants:
+  gamid-n2: {algo: gamid, config: {n_actors: 2}}
+  gamid-pruned-w001: {algo: gamid-pruned, config: {diversity_weight: 0.001, pruning: {kappa: 2000}}}
