@@ -255,3 +255,27 @@ def test_the_docs_fetch_tables_quote_the_committed_runs(tmp_path: Path, experime
             _mean_std(cpu),
         ], label
         assert table2.loc[label, "mean"] == pytest.approx(np.mean(finals))
+
+
+REFERENCE = STUDY.parent
+EXPERIMENT_FILES = sorted(REFERENCE.glob("*.yaml")) + sorted(
+    (REFERENCE.parents[1] / "benchsuite" / "experiments").glob("*.yaml")
+)
+
+
+@pytest.mark.parametrize("path", EXPERIMENT_FILES, ids=lambda p: p.name)
+def test_rerunning_an_experiment_file_skips_its_committed_runs(path: Path) -> None:
+    """Each committed experiment file still plans exactly the runs committed beside it: with
+    ``--out results/reference`` `bench run` would find every committed run done (same run id:
+    same config, budget and protocol) and would only add the missing ones. A change of a
+    default that alters a committed run's config fails here, before a user's rerun of the
+    study refuses the folder."""
+    from benchsuite.experiment import build_experiment, expand, load_experiment_file
+    from benchsuite.ledger import plan
+
+    experiment = build_experiment(load_experiment_file(path), {"out": str(REFERENCE)})
+    planned = plan(expand(experiment))  # raises on a folder holding another run
+    committed = set(find_run_dirs(REFERENCE / experiment.experiment))
+    done = {p.spec.run_dir for p in planned if p.state is RunState.DONE}
+    assert committed == done
+    assert all(p.state in (RunState.DONE, RunState.NEW) for p in planned)
