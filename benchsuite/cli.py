@@ -215,14 +215,30 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
 @app.command()
 def status(
     results: Annotated[Path, typer.Argument(help="Results folder")] = Path("results"),
+    state: Annotated[
+        str | None,
+        typer.Option(
+            help="List only runs in these states, comma-separated (done, running, interrupted, "
+            "failed, queued); the counts still cover every run"
+        ),
+    ] = None,
 ) -> None:
     """Every run under RESULTS by state: done, running, interrupted, failed (with cause),
     progress bars and ETAs, and the runs queued by a live ``bench run``."""
     from benchsuite import eta
     from benchsuite.progress import grid_line
     from benchsuite.results import RunState
-    from benchsuite.status import collect, counts
+    from benchsuite.status import LISTED, collect, counts
 
+    shown = set(LISTED)
+    if state is not None:
+        asked = _csv(state) or []
+        unknown = sorted(set(asked) - {s.value for s in LISTED})
+        valid = ", ".join(s.value for s in LISTED)
+        if unknown or not asked:
+            problem = f"unknown state(s) {unknown}" if unknown else "no state named"
+            raise UserError(f"--state {state!r}: {problem}; valid: {valid}")
+        shown = {RunState(a) for a in asked}
     if not results.exists():
         raise UserError(f"No such results folder: {results}")
     states = collect(results)
@@ -231,7 +247,8 @@ def status(
     progress = [eta.run_progress(s.run_dir) for s in states]
     queues = eta.read_queues(results)
     known = [*progress, *(p for q in queues for p in q.progress)]  # rates to estimate from
-    table = Table(title=f"runs under {results}")
+    only = "" if state is None else f" (only {', '.join(s.value for s in LISTED if s in shown)})"
+    table = Table(title=f"runs under {results}{only}")
     # On a narrow terminal the run's label folds onto more lines rather than losing its end
     # (which names the algorithm and seed); the short columns keep their width.
     table.add_column("run", overflow="fold", min_width=16)
@@ -239,6 +256,8 @@ def status(
         table.add_column(column, no_wrap=True)
     table.add_column("cause", overflow="fold")
     for s, p in zip(states, progress, strict=True):
+        if s.state not in shown:
+            continue
         running = s.state is RunState.RUNNING
         left = eta.format_duration(eta.seconds_left(p, known)) if running else ""
         bar = Text(eta.text_bar(s.step / s.steps if s.steps else 0.0, width=10))
@@ -247,7 +266,8 @@ def status(
     for queue in queues:
         ends = eta.finish_times(queue.progress, queue.workers)
         for p, folder, end in zip(queue.progress, queue.dirs, ends, strict=True):
-            if p.state is RunState.QUEUED and folder.resolve() not in listed:
+            queued = p.state is RunState.QUEUED and RunState.QUEUED in shown
+            if queued and folder.resolve() not in listed:
                 bar = Text(eta.text_bar(p.fraction, width=10))
                 steps, left = f"{p.step:,}/{p.steps:,}", eta.format_duration(end)
                 table.add_row(p.label, RunState.QUEUED.value, bar, steps, left)

@@ -19,6 +19,8 @@ from benchsuite.results import (
 
 COUNTED = (RunState.DONE, RunState.RUNNING, RunState.INTERRUPTED, RunState.FAILED)
 """The states ``bench status`` counts, in the order it prints them."""
+LISTED = (*COUNTED, RunState.QUEUED)
+"""The states ``bench status`` lists (``--state`` picks among them)."""
 
 
 @dataclass(frozen=True)

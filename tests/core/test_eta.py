@@ -139,6 +139,37 @@ def test_bench_status_shows_queue_and_eta(bench, tmp_path: Path) -> None:
     ]
 
 
+def test_bench_status_state_lists_only_those_runs_and_counts_all(bench, tmp_path: Path) -> None:
+    """`--state` picks the rows (queued ones included), never the counts; a misspelt state
+    is refused with the valid ones (exit 2)."""
+    specs = [one_spec(tmp_path, algo=["td3"], env=["Pendulum-v1"], seed_list=[s], steps=1000)
+             for s in (0, 1, 2)]
+    eta.write_queue(specs, workers=1, since=time.time() - 1)
+    for spec in specs[:2]:
+        prepare_run_dir(spec)
+    _status(specs[0], state="running", step=500, rate_sps=10.0)
+    _status(specs[1], state="interrupted", step=300)
+    labels = [f"default/Pendulum-v1/td3/seed-{s}" for s in (0, 1, 2)]
+    with RunLock(specs[0].run_dir) as lock:
+        assert lock.acquire()
+        everything = bench("status", str(tmp_path))
+        interrupted = bench("status", str(tmp_path), "--state", "interrupted")
+        live = bench("status", str(tmp_path), "--state", "running, queued")
+        misspelt = bench("status", str(tmp_path), "--state", "runing")
+    counted = "0 done, 1 running, 1 interrupted, 0 failed"
+    assert everything.code == 0 and all(label in everything.out for label in labels)
+    assert interrupted.code == 0, interrupted.err
+    assert [label in interrupted.out for label in labels] == [False, True, False]
+    assert "(only interrupted)" in " ".join(interrupted.out.split())  # the title may wrap
+    assert counted in interrupted.out
+    assert live.code == 0, live.err
+    assert [label in live.out for label in labels] == [True, False, True]
+    assert "(only running, queued)" in " ".join(live.out.split()) and counted in live.out
+    assert misspelt.code == 2 and misspelt.out == ""
+    assert "unknown state(s) ['runing']" in misspelt.err
+    assert "valid: done, running, interrupted, failed, queued" in " ".join(misspelt.err.split())
+
+
 def test_bench_status_folds_long_run_labels_on_a_narrow_terminal(
     bench, tmp_path: Path, monkeypatch
 ) -> None:
