@@ -38,9 +38,11 @@ class GAMIDConfig(TD3BaseConfig):
     epsilon_decay_steps: int = param(
         1_000_000, "Environment steps over which epsilon moves linearly to epsilon_final", ge=1
     )
-    diversity: Literal["kernel", "reference"] = param(
+    diversity: Literal["kernel", "kernel_bounded", "reference"] = param(
         "kernel",
         "Diversity term: kernel = the repulsive GMM-entropy bound (pushes actors apart); "
+        "kernel_bounded = the same kernel with the j = i term (bounded: the push fades as "
+        "actors separate; not in the paper); "
         "reference = the reference code's masked distance sum (pulls non-greedy actors together)",
     )
     diversity_weight: float = param(

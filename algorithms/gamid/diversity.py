@@ -10,6 +10,12 @@ gradient moves its second member only (as in the reference code).
   maximises,
   ``L_div = mean_b log( sum_i sum_{j != i} 1/(N-1) exp(-||sg(mu_i) - mu_j||^2 / (2 sigma_d^2)) )``.
   Minimising it pushes close actors apart; far-apart pairs contribute almost nothing.
+- :func:`bounded_kernel_diversity` (``diversity: kernel_bounded``, not in the paper): the same
+  kernel *with* the ``j = i`` term, Kolchinsky & Tracey's (2017) pairwise-distance bound on the
+  mixture's entropy, ``L_div = mean_b (1/N) sum_i log( (1/N) sum_j exp(-||sg(mu_i) - mu_j||^2 /
+  (2 sigma_d^2)) )``. It lies in ``[log(1/N), 0]``, and a pair's push fades as
+  ``exp(-d^2 / (2 sigma_d^2))`` once the actors are apart, where the default term's pushes the
+  closest pair however far apart it is (docs/gamid.md, "Reward scale").
 - :func:`reference_diversity`: what the reference code's final commit (Pi-Star-Lab/gamid-pg,
   ``feature/kl_div_loss``) minimises: ``sum_{i != j} mean_b m_ij(b) ||sg(mu_i) - mu_j||``, where
   the mask ``m_ij(b)`` drops every pair that contains sample b's greedy actor. Minimising a
@@ -37,6 +43,19 @@ def kernel_diversity(actions: torch.Tensor, sigma: float) -> torch.Tensor:
     # pair is far apart).
     logits = sq[rows, cols] / (-2.0 * sigma * sigma) - math.log(n - 1)  # [E(E-1), B]
     return torch.logsumexp(logits, dim=0).mean()
+
+
+def bounded_kernel_diversity(actions: torch.Tensor, sigma: float) -> torch.Tensor:
+    """The pairwise-distance entropy bound with the ``j = i`` term over ``actions [E, B, A]``
+    (E >= 2) -> scalar in ``[log(1/E), 0]``."""
+    n = actions.shape[0]
+    if n < 2:
+        raise ValueError("a diversity term needs at least two actors")
+    sq = pairwise_sq_distances(actions, anchors=actions.detach())  # [E, E, B], zero diagonal
+    # Row i: log (1/N) sum_j exp(-d_ij^2 / (2 sigma^2)); the j = i entry is exp(0) = 1, with no
+    # gradient (its anchor is the stopped copy of the same action).
+    per_actor = torch.logsumexp(sq / (-2.0 * sigma * sigma), dim=1) - math.log(n)  # [E, B]
+    return per_actor.mean()
 
 
 def reference_diversity(actions: torch.Tensor, greedy: torch.Tensor) -> torch.Tensor:

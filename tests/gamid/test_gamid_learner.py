@@ -3,6 +3,7 @@ the diversity terms' gradients, pruned actors absent from compute, save/load, HE
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -17,7 +18,11 @@ from algorithms.gamid import (
     GAMIDPrunedConfig,
     build_gamid,
 )
-from algorithms.gamid.diversity import kernel_diversity, reference_diversity
+from algorithms.gamid.diversity import (
+    bounded_kernel_diversity,
+    kernel_diversity,
+    reference_diversity,
+)
 from algorithms.gamid.learner import scheduled_epsilon
 from benchsuite import BuildContext, UserError, checkpoint, registry
 from benchsuite.checkpoint import HarnessState
@@ -144,8 +149,33 @@ def test_kernel_term_gradient_pushes_two_close_actions_apart():
     assert three.grad[2].abs().max() < 1e-6 < three.grad[1].abs().max()
 
 
-def test_kernel_term_in_the_learner_moves_two_close_actors_apart():
-    config = replace(SMALL, n_actors=2, policy_delay=1, diversity_weight=1.0)
+def test_bounded_kernel_term_is_bounded_and_its_push_fades_with_distance():
+    """With the j = i term the bound lies in [log(1/N), 0] and a far pair gets (almost) no
+    gradient, where the default term keeps pushing it apart with a force that grows."""
+    sigma = 0.1
+    same = torch.zeros(3, 4, 2)
+    assert bounded_kernel_diversity(same, sigma).item() == pytest.approx(0.0, abs=1e-6)
+    apart = torch.tensor([[[-1.0, -1.0]], [[1.0, 1.0]], [[1.0, -1.0]]])  # far beyond sigma
+    assert bounded_kernel_diversity(apart, sigma).item() == pytest.approx(math.log(1 / 3))
+    # The value, written out: (1/N) sum_i log (1/N) sum_j exp(-d_ij^2 / (2 sigma^2)).
+    pair = torch.tensor([[[0.0, 0.0]], [[0.1, 0.0]]])
+    expected = math.log((1 + math.exp(-0.01 / (2 * sigma**2))) / 2)
+    assert bounded_kernel_diversity(pair, sigma).item() == pytest.approx(expected)
+    gradients = {}
+    for gap in (0.02, 0.3, 1.0):
+        close = torch.tensor([[[0.0, 0.0]], [[gap, 0.0]]], requires_grad=True)
+        bounded_kernel_diversity(close, sigma).backward()
+        default = close.detach().clone().requires_grad_(True)
+        kernel_diversity(default, sigma).backward()
+        gradients[gap] = (close.grad[1, 0, 0].item(), default.grad[1, 0, 0].item())
+    assert gradients[0.02][0] < 0  # descent moves actor 1 up, away from actor 0
+    assert abs(gradients[1.0][0]) < 1e-12 < abs(gradients[0.3][0])  # fades with distance
+    assert abs(gradients[1.0][1]) > abs(gradients[0.3][1]) > abs(gradients[0.02][1])  # grows
+
+
+@pytest.mark.parametrize("term", ["kernel", "kernel_bounded"])
+def test_kernel_term_in_the_learner_moves_two_close_actors_apart(term):
+    config = replace(SMALL, n_actors=2, policy_delay=1, diversity=term, diversity_weight=1.0)
     agent = pendulum_agent(config)
     learner = agent.learner
     with torch.no_grad():  # actor 1 = actor 0, slightly perturbed: two close actors
