@@ -7,10 +7,15 @@
 #   gamid-n2           GAMID with 2 actors from the start, never pruned: if it fails too, the
 #                      actor count (not the act of pruning) is what breaks GAMID here;
 #   gamid-pruned-w001  gamid-pruned with the diversity weight 0.001 (the study's: 0.1): if it
-#                      keeps success 1.0, the diversity term's strength is what breaks it.
+#                      keeps success 1.0, the diversity term's strength is what breaks it;
+#   gamid-pruned-bounded  gamid-pruned at weight 0.1 with `diversity: kernel_bounded` (the kernel
+#                      with its j = i term, whose push fades once actors are apart; not in the
+#                      paper): does a bounded term let the pruned GAMID keep what it learned?
+# gamid-n2 and gamid-pruned-w001 ran at commit d4ede0d, gamid-pruned-bounded at ef31583 (which
+# adds that option; the other paths are unchanged).
 #   bench run results/reference/gamid_collapse.yaml --out <folder>
 experiment: gamid_collapse
-algo: [gamid-n2, gamid-pruned-w001]
+algo: [gamid-n2, gamid-pruned-w001, gamid-pruned-bounded]
 env: [FetchReach-v4]
 seeds: 2
 steps: 20000
@@ -21,3 +26,4 @@ workers: 1
 variants:
   gamid-n2: {algo: gamid, config: {n_actors: 2}}
   gamid-pruned-w001: {algo: gamid-pruned, config: {diversity_weight: 0.001, pruning: {kappa: 2000}}}
+  gamid-pruned-bounded: {algo: gamid-pruned, config: {diversity: kernel_bounded, pruning: {kappa: 2000}}}
