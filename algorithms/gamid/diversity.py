@@ -14,7 +14,7 @@ gradient moves its second member only (as in the reference code).
   kernel *with* the ``j = i`` term, Kolchinsky & Tracey's (2017) pairwise-distance bound on the
   mixture's entropy, ``L_div = mean_b (1/N) sum_i log( (1/N) sum_j exp(-||sg(mu_i) - mu_j||^2 /
   (2 sigma_d^2)) )``. It lies in ``[log(1/N), 0]``, and a pair's push fades as
-  ``exp(-d^2 / (2 sigma_d^2))`` once the actors are apart, where the default term's pushes the
+  ``exp(-d^2 / (2 sigma_d^2))`` once the actors are apart, where the default term pushes the
   closest pair however far apart it is (docs/gamid.md, "Reward scale").
 - :func:`reference_diversity`: what the reference code's final commit (Pi-Star-Lab/gamid-pg,
   ``feature/kl_div_loss``) minimises: ``sum_{i != j} mean_b m_ij(b) ||sg(mu_i) - mu_j||``, where
