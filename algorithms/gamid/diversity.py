@@ -32,12 +32,17 @@ import torch
 from benchsuite.ensemble import off_diagonal, pairwise_distances, pairwise_sq_distances
 
 
-def kernel_diversity(actions: torch.Tensor, sigma: float) -> torch.Tensor:
-    """The repulsive GMM-entropy bound over ``actions [E, B, A]`` (E >= 2) -> scalar."""
+def _anchored_sq_distances(actions: torch.Tensor) -> tuple[int, torch.Tensor]:
+    """``(E, D)`` with ``D[i, j, b] = ||sg(mu_i) - mu_j||^2`` ``[E, E, B]``, for E >= 2 actors."""
     n = actions.shape[0]
     if n < 2:
         raise ValueError("a diversity term needs at least two actors")
-    sq = pairwise_sq_distances(actions, anchors=actions.detach())  # [E, E, B]
+    return n, pairwise_sq_distances(actions, anchors=actions.detach())
+
+
+def kernel_diversity(actions: torch.Tensor, sigma: float) -> torch.Tensor:
+    """The repulsive GMM-entropy bound over ``actions [E, B, A]`` (E >= 2) -> scalar."""
+    n, sq = _anchored_sq_distances(actions)
     rows, cols = off_diagonal(n)
     # log sum_pairs 1/(N-1) exp(-d^2 / (2 sigma^2)), as a logsumexp (no underflow when every
     # pair is far apart).
@@ -48,10 +53,7 @@ def kernel_diversity(actions: torch.Tensor, sigma: float) -> torch.Tensor:
 def bounded_kernel_diversity(actions: torch.Tensor, sigma: float) -> torch.Tensor:
     """The pairwise-distance entropy bound with the ``j = i`` term over ``actions [E, B, A]``
     (E >= 2) -> scalar in ``[log(1/E), 0]``."""
-    n = actions.shape[0]
-    if n < 2:
-        raise ValueError("a diversity term needs at least two actors")
-    sq = pairwise_sq_distances(actions, anchors=actions.detach())  # [E, E, B], zero diagonal
+    n, sq = _anchored_sq_distances(actions)  # zero diagonal
     # Row i: log (1/N) sum_j exp(-d_ij^2 / (2 sigma^2)); the j = i entry is exp(0) = 1, with no
     # gradient (its anchor is the stopped copy of the same action).
     per_actor = torch.logsumexp(sq / (-2.0 * sigma * sigma), dim=1) - math.log(n)  # [E, B]
@@ -70,3 +72,7 @@ def reference_diversity(actions: torch.Tensor, greedy: torch.Tensor) -> torch.Te
     not_greedy = torch.arange(n).unsqueeze(1) != greedy.unsqueeze(0)  # [E, B]
     keep = (not_greedy[rows] & not_greedy[cols]).to(actions.dtype)  # [E(E-1), B]
     return (keep * dist[rows, cols]).mean(dim=1).sum()
+
+
+KERNEL_TERMS = {"kernel": kernel_diversity, "kernel_bounded": bounded_kernel_diversity}
+"""The ``diversity`` choices that are kernels of width ``diversity_sigma``."""

@@ -28,11 +28,7 @@ import numpy as np
 import torch
 
 from algorithms.gamid.config import GAMIDConfig
-from algorithms.gamid.diversity import (
-    bounded_kernel_diversity,
-    kernel_diversity,
-    reference_diversity,
-)
+from algorithms.gamid.diversity import KERNEL_TERMS, reference_diversity
 from benchsuite.ensemble import (
     EnsembleTracker,
     TD3ActorCritic,
@@ -69,9 +65,7 @@ class GAMIDLearner(TD3ActorCritic):
         self.action_dim = ctx.action_dim
         sigma = config.diversity_sigma
         self.diversity_sigma = config.action_noise_std if sigma is None else sigma
-        uses_kernel = (
-            config.diversity in ("kernel", "kernel_bounded") and config.diversity_weight > 0
-        )
+        uses_kernel = config.diversity in KERNEL_TERMS and config.diversity_weight > 0
         if uses_kernel and config.n_actors > 1 and self.diversity_sigma <= 0:
             raise UserError(
                 "gamid: the kernel diversity term needs a width > 0; set diversity_sigma "
@@ -167,10 +161,8 @@ class GAMIDLearner(TD3ActorCritic):
         weight = cfg.diversity_weight if len(members) > 1 else 0.0
         if weight == 0.0:
             diversity = torch.zeros(())
-        elif cfg.diversity == "kernel":
-            diversity = kernel_diversity(actions, self.diversity_sigma)
-        elif cfg.diversity == "kernel_bounded":
-            diversity = bounded_kernel_diversity(actions, self.diversity_sigma)
+        elif cfg.diversity in KERNEL_TERMS:
+            diversity = KERNEL_TERMS[cfg.diversity](actions, self.diversity_sigma)
         else:
             diversity = reference_diversity(actions, greedy=q1.detach().argmax(dim=0))
         loss = (1.0 - weight) * dpg + weight * diversity
