@@ -21,6 +21,8 @@ import scipy.stats
 from typer.testing import CliRunner
 
 from benchsuite import cli
+from benchsuite.experiment import build_experiment, expand, load_experiment_file
+from benchsuite.ledger import plan
 from benchsuite.results import (
     EVENTS_FILE,
     METRICS_FILE,
@@ -31,7 +33,8 @@ from benchsuite.results import (
     read_summary,
 )
 
-STUDY = Path(__file__).resolve().parents[2] / "results" / "reference" / "paper_study"
+REFERENCE = Path(__file__).resolve().parents[2] / "results" / "reference"
+STUDY = REFERENCE / "paper_study"
 LAST_K = 3
 
 pytestmark = pytest.mark.skipif(not STUDY.is_dir(), reason="no committed reference study")
@@ -187,7 +190,7 @@ def test_the_docs_figures_exist() -> None:
         assert (DOC.parent / link).is_file(), link
 
 
-BANDIT = STUDY.parent / "bandit_selection"
+BANDIT = REFERENCE / "bandit_selection"
 
 
 @pytest.mark.skipif(not BANDIT.is_dir(), reason="no committed bandit study")
@@ -221,7 +224,7 @@ def test_the_docs_fetch_tables_quote_the_committed_runs(tmp_path: Path, experime
     """`bench report` reads the committed FetchReach runs without a warning, scores them by
     success rate, and docs/reproduction.md's table of that experiment holds exactly those runs:
     seeds, the last-3 success rate (mean ± std), the first evaluation at 0.9 or more, CPU s."""
-    folder = STUDY.parent / experiment
+    folder = REFERENCE / experiment
     if not folder.is_dir():
         pytest.skip(f"no committed {experiment} runs")
     args = ["report", str(folder), "--format", "csv", "--no-figures", "--out", str(tmp_path)]
@@ -257,7 +260,6 @@ def test_the_docs_fetch_tables_quote_the_committed_runs(tmp_path: Path, experime
         assert table2.loc[label, "mean"] == pytest.approx(np.mean(finals))
 
 
-REFERENCE = STUDY.parent
 EXPERIMENT_FILES = sorted(REFERENCE.glob("*.yaml")) + sorted(
     (REFERENCE.parents[1] / "benchsuite" / "experiments").glob("*.yaml")
 )
@@ -270,9 +272,6 @@ def test_rerunning_an_experiment_file_skips_its_committed_runs(path: Path) -> No
     same config, budget and protocol) and would only add the missing ones. A change of a
     default that alters a committed run's config fails here, before a user's rerun of the
     study refuses the folder."""
-    from benchsuite.experiment import build_experiment, expand, load_experiment_file
-    from benchsuite.ledger import plan
-
     experiment = build_experiment(load_experiment_file(path), {"out": str(REFERENCE)})
     planned = plan(expand(experiment))  # raises on a folder holding another run
     committed = set(find_run_dirs(REFERENCE / experiment.experiment))
