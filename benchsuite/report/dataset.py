@@ -87,8 +87,12 @@ class Dataset:
 
 
 def method_label(run: Run, many_experiments: bool) -> str:
-    """The column label of a run: algo, `[preset]` if any, `experiment/` prefix if needed."""
-    label = run.algo if run.preset is None else f"{run.algo}[{run.preset}]"
+    """The column label of a run: algo, `[preset]` if it ran a plugin's preset under the
+    plugin's own name (``aeap[aggressive]``), `experiment/` prefix if needed. An experiment
+    file's variant is labelled by its name alone: the name already stands for one preset and
+    config (``aeap-aggressive``, not ``aeap-aggressive[aggressive]``)."""
+    variant = run.plugin is not None and run.plugin != run.algo
+    label = run.algo if run.preset is None or variant else f"{run.algo}[{run.preset}]"
     return f"{run.experiment}/{label}" if many_experiments else label
 
 

@@ -234,7 +234,7 @@ def to_rich(table: Table) -> RichTable:
     )
     for column in table.header:
         # A narrow terminal folds a long cell (an algorithm label) onto more lines instead of
-        # cutting it to "aeap-aggressive[aggr…"; the report files always hold it whole.
+        # cutting it to "aeap-conserv…"; the report files always hold it whole.
         out.add_column(escape(column), overflow="fold")
     for group, rows in _groups(table):
         if group:

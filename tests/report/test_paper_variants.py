@@ -7,9 +7,10 @@ AEAP(N=3) / AEAP(N=7) columns. Checked on the committed demo runs (real harness 
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
-from benchsuite.report.dataset import FinalRule, build_dataset
+from benchsuite.report.dataset import FinalRule, build_dataset, method_label
 from benchsuite.report.loader import load_results
 from benchsuite.report.paper import PaperTable, paper_comparison_table
 
@@ -36,10 +37,24 @@ def test_variants_meet_the_paper_column_of_their_plugin_and_preset() -> None:
     table = paper_comparison_table(build_dataset(loaded.runs, FinalRule("lastK", 3)), paper)
     columns = {row.cells[1].text: row.cells[5].text for row in table.rows}
     assert columns == {
-        "aeap-aggressive[aggressive]": "AEAP(N=7)",
-        "aeap-conservative[conservative]": "AEAP(N=3)",
+        "aeap-aggressive": "AEAP(N=7)",
+        "aeap-conservative": "AEAP(N=3)",
         "td3": "TD3",
     }
+
+
+def test_a_variant_is_labelled_by_its_name_and_a_plugin_preset_by_plugin_and_preset() -> None:
+    """`aeap-aggressive` (a variant: its name stands for plugin aeap, preset aggressive) needs
+    no `[aggressive]`; `bench run --algo aeap --preset aggressive` runs under the plugin's name,
+    so its label says which preset; a run written before config.yaml named its plugin keeps
+    `algo[preset]`, as no variant can be told from it."""
+    run = next(r for r in load_results(DEMO).runs if r.algo == "aeap-aggressive")
+    assert method_label(run, many_experiments=False) == "aeap-aggressive"
+    assert method_label(run, many_experiments=True) == "demo/aeap-aggressive"
+    assert method_label(replace(run, algo="aeap"), many_experiments=False) == "aeap[aggressive]"
+    unrecorded = replace(run, plugin=None)
+    assert method_label(unrecorded, many_experiments=False) == "aeap-aggressive[aggressive]"
+    assert method_label(replace(run, preset=None), many_experiments=False) == "aeap-aggressive"
 
 
 ABLATION = DEMO.parent / "pruning_ablation"

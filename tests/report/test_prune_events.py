@@ -24,7 +24,7 @@ from benchsuite.report.prune_events import RULES, prune_table
 from tests.support.synthetic import SyntheticRun, write_runs
 
 DEMO = Path(__file__).resolve().parents[2] / "results" / "reference" / "demo"
-PRUNING = ("aeap-aggressive[aggressive]", "aeap-conservative[conservative]")
+PRUNING = ("aeap-aggressive", "aeap-conservative")
 """The demo's algorithms with pruning (AEAP's presets); gamid, td3 and sac have none."""
 
 

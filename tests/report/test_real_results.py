@@ -43,6 +43,7 @@ from benchsuite.results import (
     read_summary,
 )
 from tests.conftest import rich_first_column
+from tests.support.labels import report_label
 from tests.support.synthetic import SyntheticRun, write_run
 
 DEMO = Path(__file__).resolve().parents[2] / "results" / "reference" / "demo"
@@ -94,9 +95,9 @@ class RealRun:
 
     @property
     def label(self) -> str:
-        """The report's column for it: algo, with [preset] when one was set (docs/report.md)."""
-        preset = self.config.get("preset")
-        return f"{self.config['algo']}[{preset}]" if preset else self.config["algo"]
+        """The report's column for it (docs/report.md): algo, with [preset] when a preset ran
+        under the plugin's own name; an experiment file's variant is its name alone."""
+        return report_label(self.config)
 
     @property
     def final(self) -> float:
@@ -385,7 +386,7 @@ def test_synthetic_runs_have_the_real_runs_files_and_keys(
 
 def test_terminal_tables_fold_long_labels_at_80_columns(tmp_path: Path) -> None:
     """The tables `bench report` prints keep every algorithm label whole on an 80-column
-    terminal (folded onto more lines), never cut to "aeap-aggressive[aggr…"."""
+    terminal (folded onto more lines), never cut to "aeap-conserv…"."""
     import io
 
     from rich.console import Console
@@ -401,5 +402,5 @@ def test_terminal_tables_fold_long_labels_at_80_columns(tmp_path: Path) -> None:
     # The aggregate table's first column, its lines joined, lists the labels in full.
     aggregate = text.split("Aggregate normalised score", 1)[1].split("└", 1)[0]
     assert rich_first_column(aggregate) == "".join(
-        ["aeap-aggressive[aggressive]", "aeap-conservative[conservative]", "gamid", "sac", "td3"]
+        ["aeap-aggressive", "aeap-conservative", "gamid", "sac", "td3"]
     )

@@ -32,17 +32,13 @@ from benchsuite.results import (
     read_jsonl,
     read_summary,
 )
+from tests.support.labels import report_label
 
 REFERENCE = Path(__file__).resolve().parents[2] / "results" / "reference"
 STUDY = REFERENCE / "paper_study"
 LAST_K = 3
 
 pytestmark = pytest.mark.skipif(not STUDY.is_dir(), reason="no committed reference study")
-
-
-def _label(config: dict) -> str:
-    preset = config.get("preset")
-    return config["algo"] if preset is None else f"{config['algo']}[{preset}]"
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +58,7 @@ def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
         assert not (run_dir / "checkpoint").exists()
         metrics = list(read_jsonl(run_dir / METRICS_FILE))
         events = list(read_jsonl(run_dir / EVENTS_FILE)) if (run_dir / EVENTS_FILE).exists() else []
-        runs[(config["env"], _label(config))].append(
+        runs[(config["env"], report_label(config))].append(
             {"config": config, "summary": summary, "metrics": metrics, "events": events}
         )
     assert runs
@@ -241,7 +237,7 @@ def test_the_docs_fetch_tables_quote_the_committed_runs(tmp_path: Path, experime
         summary = read_summary(run_dir)
         assert summary.status is RunState.DONE and not (run_dir / "checkpoint").exists()
         metrics = list(read_jsonl(run_dir / METRICS_FILE))
-        cells[_label(read_config(run_dir))].append({"summary": summary, "metrics": metrics})
+        cells[report_label(read_config(run_dir))].append({"summary": summary, "metrics": metrics})
     assert set(doc) == set(cells) == set(table2.index)
     for label, runs in cells.items():
         finals = [np.mean([m["eval_success_rate"] for m in r["metrics"][-LAST_K:]]) for r in runs]
