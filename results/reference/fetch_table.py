@@ -11,9 +11,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import yaml
+
+from benchsuite.report.dataset import method_label
+from benchsuite.report.loader import load_results
 
 root = Path(sys.argv[1]) / "FetchReach-v4"
+labels = {run.path.parent: method_label(run, False) for run in load_results(root).runs}
 title = sys.argv[2] if len(sys.argv) > 2 else "FetchReach-v4"
 columns = ["seeds", "final success rate: mean ± std", "first evaluation at success >= 0.9",
            "CPU-s per run"]
@@ -22,9 +25,7 @@ print("|---|---|---|---|---|")
 rows = []
 for algo_dir in sorted(root.iterdir()):
     runs = sorted(algo_dir.glob("seed-*"))
-    cfg = (runs[0] / "config.yaml").read_text()
-    c = yaml.safe_load(cfg)
-    label = c["algo"] if c.get("preset") is None else f"{c['algo']}[{c['preset']}]"
+    label = labels[algo_dir]  # the report's column label
     finals, firsts, cpus = [], [], []
     for r in runs:
         lines = (r / "metrics.jsonl").read_text().splitlines()
