@@ -26,6 +26,7 @@ from benchsuite import affinity, checkpoint, conditions, registry
 from benchsuite.checkpoint import CheckpointDamaged, CheckpointWriteError, HarnessState
 from benchsuite.config import from_dict
 from benchsuite.errors import NonFiniteLossError
+from benchsuite.eta import RateMeter
 from benchsuite.fingerprint import fingerprint
 from benchsuite.lock import RunLock
 from benchsuite.plugins import Agent, BuildContext, EnvInfo, find_env_diagnostics
@@ -142,10 +143,8 @@ class ActiveRun:
         self.goal = self.env_info.goal_conditioned
         self.chunk_steps, self.chunk_time, self.chunk_cpu = 0, 0.0, 0.0
         self.meter = conditions.ConditionsMeter(spec.run_dir, spec.out / spec.experiment)
-        # Steps per wall second over the last evaluation interval (training + evaluation),
-        # what the progress view's ETA extrapolates; None before the second evaluation.
-        self.rate_sps: float | None = None
-        self.last_eval_at: tuple[int, float] | None = None  # (step, wall seconds) then
+        self.rate: RateMeter | None = None
+        """Steps per wall second for the ETAs (status.json ``rate_sps``); set by the loop."""
         self.notes: list[str] = []
         """Things the user must hear about (a fallback to an older checkpoint, ...)."""
         self.pid, self.host = os.getpid(), socket.gethostname()
@@ -264,17 +263,10 @@ class ActiveRun:
         self.metrics.append(record)
         if self.tensorboard is not None:
             self.tensorboard.write(record)
-        self._update_rate(record[Metric.TIME_WALL_S])
         for event in self.agent.pop_events():
             self.events.append(event)
             self.state.events_lines += 1
         return record
-
-    def _update_rate(self, wall_s: float) -> None:
-        if self.last_eval_at is not None and wall_s > self.last_eval_at[1]:
-            step, wall = self.last_eval_at
-            self.rate_sps = (self.state.step - step) / (wall_s - wall)
-        self.last_eval_at = (self.state.step, wall_s)
 
     def maybe_checkpoint(self, started: float, force: bool = False) -> None:
         due = self.state.step - self.state.last_checkpoint_step >= self.spec.checkpoint_every
@@ -335,7 +327,7 @@ class ActiveRun:
                 step=self.state.step,
                 steps=self.spec.steps,
                 sps=(last or {}).get(Metric.SPS),
-                rate_sps=self.rate_sps,
+                rate_sps=None if self.rate is None else self.rate.rate_sps,
                 eval_return_mean=(last or {}).get(Metric.EVAL_RETURN_MEAN),
                 updated=time.time(),
             ),
@@ -458,6 +450,7 @@ def _execute_locked(
         run.resume_if_possible(restart_if_damaged)
         run.open_tensorboard()
         run.write_status(RunState.RUNNING)
+        run.rate = RateMeter(spec.eval_every, run.state.step, run.wall_s(started))
         run.log.info(
             "start %s (run %s), threads=%d, pinned to %s%s",
             spec.label,
@@ -474,17 +467,21 @@ def _execute_locked(
                 break
             run.train_chunk(run.next_chunk())
             if run.at_eval_point():
+                began = run.wall_s(started)
                 record = run.evaluate_and_log(run.close_interval(), started)
                 if run.state.step < spec.steps:
                     run.maybe_checkpoint(started)
                 elif run.keeps_final_checkpoint:
                     run.maybe_checkpoint(started, force=True)
+                run.rate.evaluated(run.state.step, began, run.wall_s(started))
                 run.log.info(
                     "step %d return %.3f sps %.1f",
                     run.state.step,
                     record[Metric.EVAL_RETURN_MEAN],
                     record[Metric.SPS],
                 )
+            else:
+                run.rate.trained(run.state.step, run.wall_s(started))
             run.write_status(RunState.RUNNING, record)
         if run.state.step >= spec.steps:
             run.save_final_policy()

@@ -82,6 +82,60 @@ def test_status_older_than_the_grid_counts_as_queued() -> None:
     assert eta.from_status("r", ("E", "a"), 1000, None, since=0.0).state == "queued"
 
 
+def test_the_rate_follows_the_end_of_the_warm_up_within_one_chunk() -> None:
+    """A run 1,000 times slower once learning starts (SimBa: thousands of warm-up steps/s,
+    then 4): the rate must say so after the first timed chunk past it, not stay at the
+    warm-up's pace until an evaluation interval later (an ETA of seconds for hours)."""
+    meter = eta.RateMeter(eval_every=5000, step=0, wall_s=0.0)
+    assert meter.rate_sps is None
+    assert meter.trained(1000, 0.25) == pytest.approx(4000.0)  # warm-up: 4,000 steps/s
+    # The evaluation at 5k (from 1.25 s to 3.25 s) closes the interval: steps over its
+    # training and evaluation seconds together.
+    assert meter.evaluated(5000, 1.25, 3.25) == pytest.approx(5000 / 3.25)
+    # Learning: 1,000 steps in 250 s. An interval at this pace takes 1,250 s of training and
+    # the last evaluation's 2 s.
+    assert meter.trained(6000, 253.25) == pytest.approx(5000 / (1250 + 2))
+    progress = RunProgress("r", ("Hopper-v5", "simba"), RunState.RUNNING, 6000, 50_000,
+                           meter.rate_sps)
+    assert eta.seconds_left(progress, [progress]) == pytest.approx(44_000 * 1252 / 5000)
+    assert meter.trained(7000, 503.25) == pytest.approx(5000 / 1252)  # steady pace: steady
+    assert meter.evaluated(10_000, 1253.25, 1255.25) == pytest.approx(5000 / 1252)
+
+
+def test_a_resumed_run_is_timed_from_where_it_resumed() -> None:
+    """After a resume the meter starts at the checkpoint's step and wall seconds; no step
+    timed yet means no rate (the ETA falls back to the status's training sps)."""
+    meter = eta.RateMeter(eval_every=1000, step=4000, wall_s=600.0)
+    assert meter.trained(4000, 601.0) is None  # nothing trained since the resume
+    assert meter.trained(4500, 650.0) == pytest.approx(10.0)
+    assert meter.evaluated(5000, 700.0, 700.0) == pytest.approx(10.0)
+
+
+def test_a_run_reports_its_rate_from_its_first_chunk(tmp_path: Path, monkeypatch) -> None:
+    """The harness times every chunk: status.json has a rate from the first chunk on (it was
+    null until a second evaluation), and at the end the last interval's rate."""
+    from benchsuite import harness
+
+    spec = one_spec(tmp_path, algo=["td3"], env=["Pendulum-v1"], seed_list=[0], steps=200,
+                    eval_every=100, eval_episodes=1,
+                    set={"learning_starts": 50, "net_arch": [16], "batch_size": 16})
+    monkeypatch.setattr(harness, "PROGRESS_CHUNK", 25)
+    written: list[LiveStatus] = []
+    write_status = harness.write_status
+
+    def record(run_dir: Path, status: LiveStatus) -> None:
+        written.append(status)
+        write_status(run_dir, status)
+
+    monkeypatch.setattr(harness, "write_status", record)
+    assert harness.execute(spec).status is RunState.DONE
+    running = [s for s in written if s.state is RunState.RUNNING]
+    assert [s.step for s in running] == [0, 25, 50, 75, 100, 125, 150, 175, 200]
+    assert running[0].rate_sps is None  # nothing timed yet
+    assert all(s.rate_sps is not None and s.rate_sps > 0 for s in running[1:])
+    assert written[-1].state is RunState.DONE and written[-1].rate_sps == running[-1].rate_sps
+
+
 def test_formats() -> None:
     assert [eta.format_duration(s) for s in (None, 45, 725, 11220, 187200)] == [
         "?", "45s", "12m05s", "3h07m", "2d04h",
