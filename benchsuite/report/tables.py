@@ -271,13 +271,17 @@ def aggregate_table(data: Dataset, reps: int = 2000, seed: int = 0) -> Table:
     """Per method: IQM and mean of normalised final scores, 95% stratified-bootstrap CIs."""
     header = ["Algorithm", "IQM [95% CI]", "Mean [95% CI]", "Tasks", "Runs per task"]
     table = Table("aggregate", "Aggregate normalised score", header, columns=AGGREGATE_COLUMNS)
-    tasks = common_tasks(data, data.methods)
+    methods = scored_methods(data)
+    tasks = common_tasks(data, methods)
+    if not methods:
+        table.notes.append("No algorithm has a finished run yet: no aggregate.")
+        return table
     if not tasks:
         table.notes.append("No task on which every algorithm has a finished run: no aggregate.")
         return table
     ranges = _ranges(data, tasks)
     estimates = []
-    for method in data.methods:
+    for method in methods:
         scores = minmax_normalise(score_matrix(data, method, tasks), ranges)
         iqm_est = bootstrap_ci(scores, "iqm", reps=reps, seed=seed)
         mean_est = bootstrap_ci(scores, "mean", reps=reps, seed=seed)
@@ -303,11 +307,20 @@ def aggregate_table(data: Dataset, reps: int = 2000, seed: int = 0) -> Table:
                 "runs_per_task": runs,
             }
         )
-    table.notes = _aggregate_notes(data, tasks, reps)
+    table.notes = _aggregate_notes(data, methods, tasks, reps)
     return table
 
 
-def _aggregate_notes(data: Dataset, tasks: Sequence[str], reps: int) -> list[str]:
+def scored_methods(data: Dataset) -> list[str]:
+    """The methods with a scored, done run on some task. One with none yet (its runs still
+    going, say) is left out of the aggregate rather than leaving every other method without
+    one; a method with runs on some tasks only narrows the tasks instead."""
+    return [m for m in data.methods if any(data.done_scores(t, m).size for t in data.tasks)]
+
+
+def _aggregate_notes(
+    data: Dataset, methods: Sequence[str], tasks: Sequence[str], reps: int
+) -> list[str]:
     notes = [
         data.rule.describe() + " Only done runs are scored.",
         "Scores are min-max normalised per task: 0 = the lowest and 1 = the highest final "
@@ -324,6 +337,9 @@ def _aggregate_notes(data: Dataset, tasks: Sequence[str], reps: int) -> list[str
         notes.append(
             f"Left out (not every algorithm has a finished run there): {', '.join(left_out)}."
         )
+    unscored = [m for m in data.methods if m not in methods]
+    if unscored:
+        notes.append(f"Algorithms left out (no finished run yet): {', '.join(unscored)}.")
     return notes
 
 

@@ -125,6 +125,32 @@ def test_aggregate_and_improvement(module_results: Path, tmp_path: Path) -> None
     assert poi["p_improvement"][0] > 0.5
 
 
+def test_an_algorithm_with_no_finished_run_leaves_the_aggregate_to_the_others(
+    tmp_path: Path,
+) -> None:
+    """Mid-study: simba's runs are still going (no summary) on both Hopper tasks. The
+    aggregate scores the others on the tasks they share and names simba as left out; it used
+    to print no aggregate at all. Once simba's runs are done, it is in."""
+    from tests.report.conftest import standard_specs, write_results
+
+    going = [SyntheticRun("simba", env, seed, level=3200.0, summary=None)
+             for env in ("Hopper-v5", "Hopper-v4") for seed in range(2)]
+    status, _ = _run(write_results(tmp_path / "results", standard_specs() + going),
+                     tmp_path / "out", fmt="csv", figures=False)
+    assert status == 0
+    agg = _frame(tmp_path / "out" / "aggregate.csv").set_index("algorithm")
+    assert set(agg.index) == {"aeap", "td3"} and set(agg["tasks"]) == {3}
+    notes = (tmp_path / "out" / "notes.txt").read_text()
+    assert "Algorithms left out (no finished run yet): simba." in notes
+    done = [SyntheticRun("simba", env, seed, level=3200.0)
+            for env in ("Hopper-v5", "Hopper-v4") for seed in range(2)]
+    status, _ = _run(write_results(tmp_path / "done", standard_specs() + done),
+                     tmp_path / "out-done", fmt="csv", figures=False)
+    agg = _frame(tmp_path / "out-done" / "aggregate.csv").set_index("algorithm")
+    assert status == 0 and set(agg.index) == {"aeap", "td3", "simba"}
+    assert set(agg["tasks"]) == {2}  # simba has no FetchPush run: the two Hopper tasks
+
+
 def test_chosen_pairs_and_unknown_pair(module_results: Path, tmp_path: Path) -> None:
     status, text = _run(
         module_results, tmp_path, fmt="csv", figures=False, pairs=[("td3", "aeap"), ("td3", "nope")]
