@@ -21,6 +21,7 @@ from itertools import combinations
 
 import numpy as np
 
+from benchsuite.lock import is_locked
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import Run
 from benchsuite.report.stats import (
@@ -616,7 +617,7 @@ def not_done_table(data: Dataset) -> Table:
             continue
         label = f"{run.env}/{run.algo}/seed-{run.seed}"
         steps = f"{run.last_step:,} of {run.steps_budget:,}"
-        status = "unfinished" if run.unfinished else run.state.value
+        status = _not_done_status(run)
         cells = [Cell(label), Cell(status), Cell(steps, float(run.last_step))]
         table.rows.append(Row("", [*cells, Cell(run.failure or DASH)]))
         table.records.append(
@@ -632,8 +633,21 @@ def not_done_table(data: Dataset) -> Table:
             }
         )
     table.notes = (
-        ["Steps recorded: the step of the run's last evaluation line."]
+        [
+            "Steps recorded: the step of the run's last evaluation line.",
+            "Status running: a process holds the run's lock as the report reads it (a live "
+            "run); unfinished: interrupted or killed, no process running it (`bench run` "
+            "resumes it).",
+        ]
         if table.rows
         else ["Every run is done."]
     )
     return table
+
+
+def _not_done_status(run: Run) -> str:
+    """failed for a failed run; for one neither done nor failed, running if a live process
+    holds its lock, else unfinished."""
+    if not run.unfinished:
+        return run.state.value
+    return RunState.RUNNING.value if is_locked(run.path) else "unfinished"

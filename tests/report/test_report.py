@@ -58,6 +58,24 @@ def test_md_report_prints_tables_and_warnings(
     assert not_done.count("| failed ") == 1 and not_done.count("| unfinished ") == 2
 
 
+def test_a_run_in_progress_is_listed_as_running(tmp_path: Path) -> None:
+    """Mid-grid: of two runs without a summary, the one whose lock a process holds is
+    running, the other (killed, say) unfinished."""
+    from benchsuite.lock import RunLock
+
+    live, dead = write_runs(tmp_path / "results", [
+        SyntheticRun("simba", "Hopper-v5", seed, summary=None) for seed in (0, 1)])
+    lock = RunLock(live)
+    assert lock.acquire()
+    try:
+        status, _ = _run(tmp_path / "results", tmp_path / "out", fmt="csv", figures=False)
+    finally:
+        lock.release()
+    assert status == 0
+    rows = _frame(tmp_path / "out" / "not_done.csv").set_index("seed")
+    assert rows.loc[0, "status"] == "running" and rows.loc[1, "status"] == "unfinished"
+
+
 def test_table2_cells_counts_and_marks(module_results: Path, tmp_path: Path) -> None:
     status, _ = _run(module_results, tmp_path, fmt="md", figures=False)
     assert status == 0
