@@ -1,4 +1,4 @@
-"""The ``bench`` command line: run, list, show, report."""
+"""The ``bench`` command line: run, status, list, show, report, export."""
 
 from __future__ import annotations
 
@@ -277,6 +277,26 @@ def status(
         grid = eta.grid_progress(queue.progress, queue.workers)
         line = f"{queue.folder}: {grid_line(grid, queue.workers)}"
         console.print(line, markup=False, highlight=False)
+
+
+@app.command()
+def export(
+    results: Annotated[Path, typer.Argument(help="Results folder to export from")],
+    dest: Annotated[Path, typer.Argument(help="Folder to copy the done runs into")],
+    policy: Annotated[bool, typer.Option(help="Also copy each run's final policy/")] = False,
+    tensorboard: Annotated[bool, typer.Option(help="Also copy each run's tb/ events")] = False,
+) -> None:
+    """Copy the done runs under RESULTS to DEST (same relative paths) without checkpoints,
+    locks or live status: what a report reads, to commit or share. Nothing is overwritten."""
+    from benchsuite.export import export_runs
+
+    outcome = export_runs(results, dest, policy=policy, tensorboard=tensorboard)
+    lines = [f"exported {len(outcome.copied)} done run(s) to {dest}; "
+             f"{len(outcome.already_there)} already there"]
+    if outcome.not_done:
+        lines.append(f"{len(outcome.not_done)} not done, not exported:")
+        lines += [f"  {rel} ({state})" for rel, state in outcome.not_done]
+    console.print("\n".join(lines), markup=False, highlight=False)
 
 
 @app.command("list")
