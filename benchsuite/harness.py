@@ -450,7 +450,7 @@ def _execute_locked(
         run.resume_if_possible(restart_if_damaged)
         run.open_tensorboard()
         run.write_status(RunState.RUNNING)
-        run.rate = RateMeter(spec.eval_every, run.state.step, run.wall_s(started))
+        rate = run.rate = RateMeter(spec.eval_every, run.state.step, run.wall_s(started))
         run.log.info(
             "start %s (run %s), threads=%d, pinned to %s%s",
             spec.label,
@@ -473,7 +473,7 @@ def _execute_locked(
                     run.maybe_checkpoint(started)
                 elif run.keeps_final_checkpoint:
                     run.maybe_checkpoint(started, force=True)
-                run.rate.evaluated(run.state.step, began, run.wall_s(started))
+                rate.evaluated(run.state.step, began, run.wall_s(started))
                 run.log.info(
                     "step %d return %.3f sps %.1f",
                     run.state.step,
@@ -481,7 +481,7 @@ def _execute_locked(
                     record[Metric.SPS],
                 )
             else:
-                run.rate.trained(run.state.step, run.wall_s(started))
+                rate.trained(run.state.step, run.wall_s(started))
             run.write_status(RunState.RUNNING, record)
         if run.state.step >= spec.steps:
             run.save_final_policy()
