@@ -1,0 +1,25 @@
+# The paper's Fig. 1 question in miniature: does dual-randomized actor selection (AEAP's
+# selection, pruning off) keep exploring like GAMID, the ensemble with an explicit diversity
+# term, and more than TD3? Walker2d-v5 (Fig. 1's task), 3 seeds, 30k steps, learning from 5k.
+# The two measures of the paper's Section 4.2, recorded on the training env at every
+# evaluation (docs/environments.md): new discretised states (RSNorm, 10 bins per dimension on
+# Walker2d, as the paper) and the PCA explained-variance ratios of the last 10k actions taken.
+# Both ensembles have 3 actors (GAMID's Walker2d block; AEAP's conservative N = 3).
+#   bench run results/reference/exploration_study.yaml --out <folder>    # resumes where it stopped
+#   bench report <folder>/exploration_study
+experiment: exploration_study
+algo: [td3, aeap-unpruned, gamid]
+env: [Walker2d-v5]
+seeds: 3
+steps: 30000
+eval_every: 5000
+eval_episodes: 5
+checkpoint_every: 10000
+workers: 2
+set:
+  learning_starts: 5000
+env_options:
+  diversity_pca: true
+  diversity_exploration: true
+variants:
+  aeap-unpruned: {algo: aeap, preset: conservative, config: {pruning: {performance: false, redundancy: false}}}
