@@ -15,6 +15,7 @@ from rich.markup import escape
 
 from benchsuite.report.bandit import bandit_tables
 from benchsuite.report.dataset import Dataset, FinalRule, build_dataset
+from benchsuite.report.exploration import exploration_tables
 from benchsuite.report.figures import FigureFile, write_figures
 from benchsuite.report.loader import load_results
 from benchsuite.report.paper import paper_comparison_table
@@ -91,6 +92,7 @@ def build_tables(
         *pruning_check_tables(data),
         not_done_table(data),
         *bandit_tables(data),
+        *exploration_tables(data),
     ]
 
 

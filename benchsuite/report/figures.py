@@ -5,7 +5,8 @@ global state), so reports can be built in worker threads or tests without a disp
 Kinds: learning curves with std bands; final score vs training wall-clock (paper Fig. 7);
 active actors over steps (Fig. 8, bottom row) with each prune event marked by its rule;
 selection ratios; bandit actor positions over time (Fig. 4 a) and their action-space
-visitation (Fig. 4 b) when bandit runs are present.
+visitation (Fig. 4 b) when bandit runs are present; distinct states over steps (Fig. 1 b) and
+the training actions' PCA (Fig. 5 a) when runs recorded them.
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ from matplotlib.patches import Rectangle
 from benchsuite.report.align import align, band, common_grid
 from benchsuite.report.bandit import done_bandit_runs, mean_visitation
 from benchsuite.report.dataset import Dataset
-from benchsuite.report.loader import Run
+from benchsuite.report.exploration import exploration_cells, mean_ratios
+from benchsuite.report.loader import DISTINCT_STATES, Run
 from benchsuite.report.prune_events import CellPrunes, pruning_cells, rules_seen
 from benchsuite.report.tables import UNFAIR_MARK, mean_selection
 from benchsuite.report.timing import CLOCK_UNIT, Clock, timing_conditions, train_time
@@ -166,19 +168,38 @@ def _plot_bands(
         ax.fill_between(grid, mean - std, mean + std, color=color, alpha=0.2, lw=0)
 
 
+def _bands_figure(
+    data: Dataset,
+    out_dir: Path,
+    tasks: Sequence[str],
+    name: str,
+    title: str,
+    keep: Callable[[Run], bool],
+    key_of: Callable[[Run], str],
+    ylabel_of: Callable[[str], str],
+    caption: str,
+) -> FigureFile:
+    """One subplot per task of :func:`_plot_bands` over env steps, a shared legend."""
+    fig, axes = _subplots(len(tasks), title)
+    for ax, task in zip(axes, tasks, strict=True):
+        _plot_bands(data, ax, task, keep, key_of)
+        ax.set(title=task, xlabel="env steps", ylabel=ylabel_of(task))
+    _legend(fig, axes)
+    return _save(fig, out_dir, name, title, caption)
+
+
 def learning_curves(data: Dataset, out_dir: Path) -> FigureFile:
     """Mean +- std of the scored metric over steps, per task, every run with metrics."""
-    fig, axes = _subplots(len(data.tasks), "Learning curves")
-    for ax, task in zip(axes, data.tasks, strict=True):
-        _plot_bands(data, ax, task, lambda r: r.metrics.n_evals > 0, lambda r: r.score_key)
-        ax.set(title=task, xlabel="env steps", ylabel=_ylabel(data, task))
-    _legend(fig, axes)
     caption = (
         "Mean ± std over seeds on a common step grid (linear interpolation, no "
         "extrapolation past a run's last evaluation); failed and unfinished runs "
         "included where they have evaluations."
     )
-    return _save(fig, out_dir, "learning_curves", "Learning curves", caption)
+    return _bands_figure(
+        data, out_dir, data.tasks, "learning_curves", "Learning curves",
+        lambda r: r.metrics.n_evals > 0, lambda r: r.score_key,
+        lambda task: _ylabel(data, task), caption,
+    )  # fmt: skip
 
 
 def wallclock_figure(data: Dataset, clock: Clock = "wall") -> Figure:
@@ -537,6 +558,55 @@ def bandit_visitation(data: Dataset, out_dir: Path) -> FigureFile | None:
     return _save(fig, out_dir, "bandit_visitation", "Bandit action-space visitation", caption)
 
 
+def _counts_states(run: Run) -> bool:
+    return bool(np.isfinite(run.metrics.column(DISTINCT_STATES)).any())
+
+
+def exploration_curves(data: Dataset, out_dir: Path) -> FigureFile | None:
+    """Fig. 1 (b): distinct discretised states over steps, mean +- std per method."""
+    tasks = [t for t in data.tasks
+             if any(_counts_states(r) for m in data.methods for r in data.cell(t, m))]
+    if not tasks:
+        return None
+    caption = (
+        "Discretised states of the training env seen since the start (env option "
+        "diversity_exploration: RSNorm-normalised observations, binned per dimension), mean ± "
+        "std over seeds at each evaluation; runs of every state included."
+    )
+    return _bands_figure(
+        data, out_dir, tasks, "exploration", "Exploration: distinct states", _counts_states,
+        lambda r: DISTINCT_STATES, lambda task: "distinct states", caption,
+    )  # fmt: skip
+
+
+def action_pca(data: Dataset, out_dir: Path) -> FigureFile | None:
+    """Fig. 5 (a): PCA explained-variance ratios of the training actions at the end."""
+    found: dict[str, list[tuple[str, np.ndarray]]] = {}
+    for task, method, runs in exploration_cells(data):
+        ratios = mean_ratios(runs)
+        if ratios is not None:
+            found.setdefault(task, []).append((method, ratios))
+    if not found:
+        return None
+    tasks = [t for t in data.tasks if t in found]
+    fig, axes = _subplots(len(tasks), "Action PCA")
+    for ax, task in zip(axes, tasks, strict=True):
+        width = 0.8 / len(found[task])
+        for i, (method, ratios) in enumerate(found[task]):
+            x = np.arange(1, ratios.size + 1) + (i - (len(found[task]) - 1) / 2) * width
+            ax.bar(x, ratios, width, color=_color(data, method), label=method)
+        ax.set(title=task, xlabel="principal component", ylabel="explained variance ratio")
+        ax.set_xticks(np.arange(1, max(r.size for _, r in found[task]) + 1))
+    _legend(fig, axes)
+    caption = (
+        "Explained-variance ratios of the first principal components of the last pca_window "
+        "actions taken in training (env option diversity_pca), at each done run's last "
+        "evaluation, mean over seeds: bars that fall slowly are actions varying along many "
+        "directions."
+    )
+    return _save(fig, out_dir, "action_pca", "Action PCA", caption)
+
+
 def write_figures(data: Dataset, out_dir: Path, clock: Clock = "wall") -> list[FigureFile]:
     """Draw every figure kind that has data; write PNG and PDF into `out_dir`.
 
@@ -551,6 +621,8 @@ def write_figures(data: Dataset, out_dir: Path, clock: Clock = "wall") -> list[F
         selection_bars,
         bandit_positions,
         bandit_visitation,
+        exploration_curves,
+        action_pca,
     )
     with matplotlib.rc_context(_RC):
         return [f for f in (make(data, out_dir) for make in makers) if f is not None]

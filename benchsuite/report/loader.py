@@ -33,15 +33,22 @@ from benchsuite.results import (
     read_summary,
 )
 
+DISTINCT_STATES = "diversity/distinct_states"
+NEW_STATES = "diversity/new_states"
+PCA_RATIOS = "diversity/pca_explained_variance"
+"""The exploration measures the env plugins record on request (``envs/diversity.py``;
+spelled out here because the report never imports an env plugin; a test keeps them equal)."""
+
 # Scalar metric keys read into float arrays; any other key is ignored unless listed in
 # `_LIST_KEYS`. A key missing from a record becomes NaN at that evaluation.
-_SCALAR_KEYS = (*METRIC_KEYS, *GOAL_METRIC_KEYS, *CONDITION_KEYS)
+_SCALAR_KEYS = (*METRIC_KEYS, *GOAL_METRIC_KEYS, *CONDITION_KEYS, DISTINCT_STATES, NEW_STATES)
 _LIST_KEYS = (
     "actor_interactions",
     "actor_updates",
     "active_mask",
     "actor_actions",
     "diversity/action_histogram",
+    PCA_RATIOS,
 )
 
 
