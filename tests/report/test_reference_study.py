@@ -256,6 +256,25 @@ def test_the_docs_fetch_tables_quote_the_committed_runs(tmp_path: Path, experime
         assert table2.loc[label, "mean"] == pytest.approx(np.mean(finals))
 
 
+def test_the_docs_exploration_table_is_the_reports(tmp_path: Path) -> None:
+    """docs/reproduction.md quotes the exploration table that `bench report` makes of the
+    committed exploration_study runs, row for row (the report's table is itself checked
+    against metrics.jsonl on real runs in tests/report/test_exploration.py)."""
+    folder = REFERENCE / "exploration_study"
+    if not folder.is_dir():
+        pytest.skip("no committed exploration_study runs")
+    args = ["report", str(folder), "--no-figures", "--out", str(tmp_path)]
+    result = CliRunner().invoke(cli.app, args)
+    assert result.exit_code == 0 and "warning" not in result.output, result.output
+    rows = [line for line in (tmp_path / "exploration.md").read_text().splitlines()
+            if line.startswith("| Walker2d-v5 |")]
+    assert len(rows) == 3  # td3, aeap-unpruned, gamid
+    doc = DOC.read_text().splitlines()
+    for row in rows:
+        assert row in doc, row
+    assert all(f"| {len(find_run_dirs(folder)) // 3} |" in row for row in rows)
+
+
 EXPERIMENT_FILES = sorted(REFERENCE.glob("*.yaml")) + sorted(
     (REFERENCE.parents[1] / "benchsuite" / "experiments").glob("*.yaml")
 )
