@@ -4,11 +4,12 @@
 # The two measures of the paper's Section 4.2, recorded on the training env at every
 # evaluation (docs/environments.md): new discretised states (RSNorm, 10 bins per dimension on
 # Walker2d, as the paper) and the PCA explained-variance ratios of the last 10k actions taken.
-# Both ensembles have 3 actors (GAMID's Walker2d block; AEAP's conservative N = 3).
+# Both ensembles have 3 actors (GAMID's Walker2d block; AEAP's conservative N = 3);
+# aeap-unpruned-n7 is the same selection with the aggressive preset's 7 actors.
 #   bench run results/reference/exploration_study.yaml --out <folder>    # resumes where it stopped
 #   bench report <folder>/exploration_study
 experiment: exploration_study
-algo: [td3, aeap-unpruned, gamid]
+algo: [td3, aeap-unpruned, aeap-unpruned-n7, gamid]
 env: [Walker2d-v5]
 seeds: 3
 steps: 30000
@@ -23,3 +24,4 @@ env_options:
   diversity_exploration: true
 variants:
   aeap-unpruned: {algo: aeap, preset: conservative, config: {pruning: {performance: false, redundancy: false}}}
+  aeap-unpruned-n7: {algo: aeap, preset: aggressive, config: {pruning: {performance: false, redundancy: false}}}
