@@ -268,11 +268,14 @@ def test_the_docs_exploration_table_is_the_reports(tmp_path: Path) -> None:
     assert result.exit_code == 0 and "warning" not in result.output, result.output
     rows = [line for line in (tmp_path / "exploration.md").read_text().splitlines()
             if line.startswith("| Walker2d-v5 |")]
-    assert len(rows) == 3  # td3, aeap-unpruned, gamid
+    runs = defaultdict(int)
+    for run_dir in find_run_dirs(folder):
+        runs[report_label(read_config(run_dir))] += 1
+    assert sorted(row.split(" | ")[1] for row in rows) == sorted(runs)
     doc = DOC.read_text().splitlines()
     for row in rows:
         assert row in doc, row
-    assert all(f"| {len(find_run_dirs(folder)) // 3} |" in row for row in rows)
+        assert row.split(" | ")[2] == str(runs[row.split(" | ")[1]]), row
 
 
 EXPERIMENT_FILES = sorted(REFERENCE.glob("*.yaml")) + sorted(
