@@ -94,6 +94,12 @@ def run(
     executor: Annotated[str, typer.Option(help="local | ray")] = "local",
     ray_address: Annotated[str | None, typer.Option(help="Ray cluster address")] = None,
     ray_cpus_per_run: Annotated[float, typer.Option(help="CPUs per Ray task")] = 1.0,
+    dry_run: Annotated[
+        bool,
+        typer.Option(
+            "--dry-run", help="Check everything and list the runs and what each would do; run none"
+        ),
+    ] = False,
 ) -> None:
     """Run the grid algorithms x environments x seeds; skip finished runs, resume others."""
     from benchsuite.experiment import build_experiment, expand, load_experiment_file
@@ -134,6 +140,8 @@ def run(
     )
     exp = build_experiment(file_fields, cli_fields)
     specs = expand(exp)
+    if dry_run:
+        raise typer.Exit(_dry_run(specs, retry_failed))
     if executor == "ray":
         from benchsuite.executors.ray_executor import RayExecutor, _import_ray
 
@@ -151,6 +159,47 @@ def run(
             concurrent, max_retries, run_timeout, threads_per_run, exp.exclusive, pin
         )
     raise typer.Exit(_run_grid(specs, runner, concurrent, retry_failed))
+
+
+def _dry_run(specs: list, retry_failed: bool) -> int:
+    """List each run of the checked grid with what ``bench run`` would do to it; write nothing."""
+    from benchsuite import ledger
+
+    table = Table(title=f"{len(specs)} runs (dry run: nothing is run or written)")
+    for column in ("run", "state", "would", "steps", "folder"):
+        table.add_column(column, overflow="fold")
+    counts = {"run": 0, "resume": 0, "skip": 0}
+    for p in ledger.plan(specs):
+        state, action, detail = _planned_action(p, retry_failed)
+        counts[action] += 1
+        would = f"{action} ({detail})" if detail else action
+        table.add_row(p.spec.label, state, would, f"{p.spec.steps:,}", str(p.spec.run_dir))
+    console.print(table)
+    console.print(
+        f"{len(specs)} runs: {counts['run']} would run, {counts['resume']} resume, "
+        f"{counts['skip']} be skipped",
+        markup=False,
+        highlight=False,
+    )
+    return 0
+
+
+def _planned_action(planned: Any, retry_failed: bool) -> tuple[str, str, str]:
+    """(state, run | resume | skip, why) of one planned run, as ``bench run`` would treat it."""
+    from benchsuite.lock import is_locked
+    from benchsuite.results import TO_RUN, RunState, last_recorded_step
+
+    state, run_dir = planned.state, planned.spec.run_dir
+    if state in TO_RUN and is_locked(run_dir):
+        return RunState.RUNNING.value, "skip", "another process is running it"
+    if state is RunState.INTERRUPTED:
+        return state.value, "resume", f"recorded to step {last_recorded_step(run_dir):,}"
+    if state is RunState.FAILED:
+        return (state.value, "run", "again") if retry_failed else (
+            state.value, "skip", "failed; --retry-failed reruns it")
+    if state is RunState.DONE:
+        return state.value, "skip", "done"
+    return state.value, "run", ""
 
 
 def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> int:

@@ -94,3 +94,34 @@ def test_list_and_show(bench):
     config = yaml.safe_load(shown.out)
     assert config["learning_starts"] == 10_000 and config["net_arch"] == [400, 300]
     assert "action_noise_std" in shown.out
+
+
+def test_dry_run_lists_what_each_run_would_do_and_writes_nothing(bench, tmp_path):
+    """--dry-run checks the grid as a run would (a bad value still exits 2) and lists each run
+    with its state and action: new runs run, done ones are skipped, an interrupted one
+    resumes; it runs and writes nothing."""
+    from benchsuite.results import prepare_run_dir
+    from tests.conftest import one_spec
+
+    grid = ["--algo", "td3", "--env", "Pendulum-v1", "--out", str(tmp_path), *TINY]
+    first = bench("run", *grid, "--seeds", "3", "--dry-run")
+    assert first.code == 0, first.err
+    assert "3 runs: 3 would run, 0 resume, 0 be skipped" in first.out
+    assert not tmp_path.exists() or not any(tmp_path.iterdir())
+    assert bench("run", *grid, "--seed-list", "0").code == 0  # seed 0 done
+    # Seed 1 as a run killed after its first evaluation: its config and one metrics line.
+    fields = dict(algo=["td3"], env=["Pendulum-v1"], seed_list=[1], steps=300, eval_every=150,
+                  eval_episodes=2, set={"learning_starts": 100, "net_arch": [32, 32],
+                                        "batch_size": 32})
+    spec = one_spec(tmp_path, **fields)
+    prepare_run_dir(spec)
+    first_line = (run_dir(tmp_path, "Pendulum-v1", "td3") / "metrics.jsonl").read_text()
+    (spec.run_dir / "metrics.jsonl").write_text(first_line.splitlines(keepends=True)[0])
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    listing = bench("run", *grid, "--seeds", "3", "--dry-run")
+    assert listing.code == 0, listing.err
+    assert "3 runs: 1 would run, 1 resume, 1 be skipped" in listing.out
+    assert "recorded to step 150" in listing.out and "skip (done)" in listing.out
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
+    bad = bench("run", *grid, "--seeds", "3", "--dry-run", "--set", "batch_size=-1")
+    assert bad.code == 2 and "batch_size" in bad.err
