@@ -24,7 +24,8 @@ import numpy as np
 
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import DISTINCT_STATES, NEW_STATES, PCA_RATIOS, Run
-from benchsuite.report.tables import DASH, Cell, Row, Scalar, Table
+from benchsuite.report.stats import final_score
+from benchsuite.report.tables import DASH, Cell, Row, Scalar, Table, _finite_mean_std
 from benchsuite.results import Metric, RunState
 
 MAX_COMPONENTS = 5
@@ -55,9 +56,9 @@ def evenness(ratios: Sequence[float]) -> float:
     return float(-(nonzero * np.log(nonzero)).sum() / np.log(p.size))
 
 
-def _last_finite(values: np.ndarray) -> float:
-    finite = values[np.isfinite(values)]
-    return float(finite[-1]) if finite.size else float("nan")
+def _at_end(runs: Sequence[Run], key: str) -> list[float]:
+    """Each run's last recorded value of ``key`` (NaN where it has none)."""
+    return [final_score(r.metrics.column(key), "last") for r in runs]
 
 
 def mean_ratios(runs: Sequence[Run]) -> np.ndarray | None:
@@ -82,13 +83,6 @@ def exploration_cells(data: Dataset) -> list[tuple[str, str, list[Run]]]:
     return cells
 
 
-def _mean_std(values: Sequence[float]) -> tuple[float, float]:
-    finite = np.array([v for v in values if np.isfinite(v)], dtype=float)
-    if not finite.size:
-        return float("nan"), float("nan")
-    return float(finite.mean()), float(finite.std())
-
-
 def _text(mean: float, std: float, digits: int) -> str:
     return DASH if not np.isfinite(mean) else f"{mean:,.{digits}f} ± {std:,.{digits}f}"
 
@@ -103,13 +97,13 @@ def exploration_tables(data: Dataset) -> list[Table]:
     table = Table("exploration", "Exploration: new states and action PCA (Fig. 1, Fig. 5)",
                   header, columns=COLUMNS)
     for task, method, runs in cells:
-        steps = {int(_last_finite(r.metrics.column(Metric.STEP))) for r in runs}
+        steps = {int(step) for step in _at_end(runs, Metric.STEP)}
         step = min(steps)
-        distinct = _mean_std([_last_finite(r.metrics.column(DISTINCT_STATES)) for r in runs])
-        new = _mean_std([_last_finite(r.metrics.column(NEW_STATES)) for r in runs])
+        distinct = _finite_mean_std(_at_end(runs, DISTINCT_STATES))
+        new = _finite_mean_std(_at_end(runs, NEW_STATES))
         last = [r.metrics.last_list(PCA_RATIOS) for r in runs]
-        pc1 = _mean_std([float(v[0]) if v else float("nan") for v in last])
-        even = _mean_std([evenness(v) if v else float("nan") for v in last])
+        pc1 = _finite_mean_std([float(v[0]) if v else float("nan") for v in last])
+        even = _finite_mean_std([evenness(v) if v else float("nan") for v in last])
         ratios = mean_ratios(runs)
         shown = DASH if ratios is None else ", ".join(f"{x:.2f}" for x in ratios)
         step_text = f"{step:,}" if len(steps) == 1 else f"{step:,} (runs end later)"
