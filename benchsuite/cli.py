@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+import time
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -32,14 +33,14 @@ def _csv(value: str | None) -> list[str] | None:
     return None if value is None else split_csv(value)
 
 
-def _int_csv(value: str | None) -> list[int] | None:
+def _int_csv(value: str | None, flag: str = "--seed-list") -> list[int] | None:
     items = _csv(value)
     if items is None:
         return None
     try:
         return [int(item) for item in items]
     except ValueError:
-        raise UserError(f"--seed-list expects comma-separated integers, got '{value}'") from None
+        raise UserError(f"{flag} expects comma-separated integers, got '{value}'") from None
 
 
 @app.command()
@@ -326,6 +327,45 @@ def status(
         grid = eta.grid_progress(queue.progress, queue.workers)
         line = f"{queue.folder}: {grid_line(grid, queue.workers)}"
         console.print(line, markup=False, highlight=False)
+
+
+@app.command()
+def stop(
+    results: Annotated[Path, typer.Argument(help="Results folder")] = Path("results"),
+    algo: Annotated[str | None, typer.Option(help="Only these algorithms, comma-separated")] = None,
+    env: Annotated[str | None, typer.Option(help="Only these env ids, comma-separated")] = None,
+    seed: Annotated[str | None, typer.Option(help="Only these seeds, comma-separated")] = None,
+    wait: Annotated[
+        bool, typer.Option(help="Return once the runs have checkpointed and stopped")
+    ] = False,
+) -> None:
+    """Ask the runs running under RESULTS (from any shell, any machine sharing the folder) to
+    checkpoint at their next chunk end and stop; their ``bench run`` starts no new run. The
+    same ``bench run`` resumes them. Exits 1 when no running run matched."""
+    from benchsuite.lock import is_locked
+    from benchsuite.status import run_state
+    from benchsuite.stopping import stop_running_runs
+
+    if not results.exists():
+        raise UserError(f"No such results folder: {results}")
+    seeds = _int_csv(seed, "--seed")
+    asked = stop_running_runs(results, _csv(algo), _csv(env), seeds)
+    if not asked:
+        console.print(f"No running run under {results} matches: nothing to stop",
+                      markup=False, highlight=False)
+        raise typer.Exit(1)
+    lines = [f"asked {len(asked)} running run(s) to checkpoint and stop at their next chunk "
+             "end (at most 1,000 steps); their bench run starts no new run:"]
+    lines += [f"  {run_state(d).label}" for d in asked]
+    console.print("\n".join(lines), markup=False, highlight=False)
+    if not wait:
+        return
+    while any(is_locked(d) for d in asked):
+        time.sleep(1.0)
+    for d in asked:
+        row = run_state(d)
+        console.print(f"  {row.label}: {row.state.value} at step {row.step:,}",
+                      markup=False, highlight=False)
 
 
 @app.command()

@@ -398,8 +398,7 @@ def execute(
         finished = _finished_summary(spec)
         if finished is not None:
             return finished
-        stop = StopRequest(spec.run_dir)
-        stop.clear()
+        stop = StopRequest(spec.run_dir)  # the executor cleared an old one before it started us
         if handle_signals:
             stop.install_handlers()
         run = ActiveRun(spec, pinned, exclusive)
@@ -463,6 +462,7 @@ def _execute_locked(
             if stop.requested:
                 run.maybe_checkpoint(started, force=True)
                 interrupted = True
+                stop.clear()  # honoured: the folder keeps no stale request
                 run.log.info("stop requested: checkpointed at step %d", run.state.step)
                 break
             run.train_chunk(run.next_chunk())

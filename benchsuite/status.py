@@ -16,6 +16,7 @@ from benchsuite.results import (
     read_status,
     read_summary,
 )
+from benchsuite.stopping import stop_requested
 
 COUNTED = (RunState.DONE, RunState.RUNNING, RunState.INTERRUPTED, RunState.FAILED)
 """The states ``bench status`` counts, in the order it prints them."""
@@ -46,7 +47,8 @@ def run_state(run_dir: Path) -> StatusRow:
     )
     step, steps = status.step if status else 0, int(config.get("steps") or 0)
     if is_locked(run_dir):
-        return StatusRow(run_dir, label, RunState.RUNNING, step, steps)
+        cause = "stop requested (bench stop)" if stop_requested(run_dir) else ""
+        return StatusRow(run_dir, label, RunState.RUNNING, step, steps, cause)
     # A run that stopped: the furthest step it recorded (a failed resume leaves status.json
     # at the step it failed to resume to; a process that died early leaves none).
     recorded = summary.steps_done if summary and summary.steps_done else 0

@@ -77,6 +77,14 @@ def final_summary(spec: RunSpec) -> RunSummary:
     )
 
 
+def stopped_from_outside(summary: RunSummary, stopping: int) -> bool:
+    """Whether a run ended interrupted while its grid was not stopping: someone stopped it from
+    outside (``bench stop``, a ``stop.request`` file, a signal sent to the run's own process).
+    The executor then starts no new run, so a stopped grid winds down instead of filling the
+    freed slot; the runs still going finish as usual."""
+    return summary.status is RunState.INTERRUPTED and not stopping
+
+
 def should_retry(summary: RunSummary, attempt: int, max_retries: int, stopping: int) -> bool:
     """A failed run is tried again, up to ``max_retries`` times, unless the grid is stopping."""
     return summary.status is RunState.FAILED and attempt < max_retries and not stopping

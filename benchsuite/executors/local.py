@@ -3,7 +3,8 @@
 Each run gets its own process, so a crash, a NaN or a kill in one never touches the others;
 a process that dies without writing ``summary.json`` is recorded as killed (or timed out).
 Ctrl-C / SIGTERM: the first asks every running run to checkpoint and stop (they are marked
-interrupted and resume on the next ``bench run``); the second kills them at once.
+interrupted and resume on the next ``bench run``); the second kills them at once. A run
+stopped from outside (``bench stop``) lets the others finish but no new run starts.
 
 Fair by default: the grid runs in :func:`~benchsuite.executors.base.fair_order` (algorithms
 and tasks interleaved), and each worker slot is pinned to its own cores when workers x
@@ -27,9 +28,10 @@ from benchsuite.executors.base import (
     final_summary,
     record_dead_run,
     should_retry,
+    stopped_from_outside,
 )
 from benchsuite.results import FailureKind, RunSpec, RunSummary
-from benchsuite.stopping import request_stop
+from benchsuite.stopping import clear_stop, request_stop
 
 DEFAULT_THREADS = 1
 """Torch intra-op threads per run unless asked otherwise. Measured on 2 cores
@@ -83,6 +85,8 @@ class LocalExecutor:
     """Run the grid in :func:`fair_order`; False keeps the order given."""
     poll_s: float = 0.5
     stopping: int = 0
+    halted: bool = False
+    """A run was stopped from outside (:func:`stopped_from_outside`): start no new run."""
     _running: dict[str, _Running] = field(default_factory=dict)
 
     def _on_signal(self, signum: int, frame: object) -> None:
@@ -109,11 +113,12 @@ class LocalExecutor:
         queue = [(spec, 0) for spec in (fair_order(specs) if self.fair else specs)]
         outcome = GridOutcome()
         while queue or self._running:
-            while queue and len(self._running) < workers and not self.stopping:
+            while queue and len(self._running) < workers and not (self.stopping or self.halted):
                 spec, attempt = queue.pop(0)
                 slot = min(set(range(workers)) - {r.slot for r in self._running.values()})
                 args = (spec, threads, cores[slot] if cores else None, self.exclusive)
                 proc = ctx.Process(target=_child, args=args, name=spec.label)
+                clear_stop(spec.run_dir)
                 proc.start()
                 self._running[spec.run_id] = _Running(spec, proc, time.monotonic(), attempt, slot)
             for run_id, item in list(self._running.items()):
@@ -126,11 +131,12 @@ class LocalExecutor:
                     outcome.locked.append(item.spec)
                     continue
                 summary = self._finish(item)
+                self.halted |= stopped_from_outside(summary, self.stopping)
                 if should_retry(summary, item.attempt, self.max_retries, self.stopping):
                     queue.append((item.spec, item.attempt + 1))
                     continue
                 outcome.add(item.spec, summary)
-            if self.stopping and queue:
+            if (self.stopping or self.halted) and queue:
                 outcome.not_started += [spec for spec, _ in queue]
                 queue.clear()
             on_tick()

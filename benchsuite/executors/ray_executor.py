@@ -1,9 +1,12 @@
 """The Ray executor: the same run function as Ray tasks on an existing cluster.
 
 Results go to ``--out`` as usual, which must be storage shared by every node. Ray is an
-optional extra (``pip install 'benchsuite[ray]'``). Ctrl-C asks every running run to
+optional extra (``pip install 'benchsuite[ray]'``). Ctrl-C asks every run handed to Ray to
 checkpoint and stop through its ``stop.request`` file (visible to remote workers on the
-shared storage); a second Ctrl-C cancels the tasks at once. Runs are submitted in the fair
+shared storage; a run Ray has not started yet stops as it starts); a second Ctrl-C cancels
+the tasks at once. A run stopped from outside
+(``bench stop``) lets the running ones finish; the runs Ray has not started yet stop as they
+start (at their resume step), so the grid winds down. Runs are submitted in the fair
 order (``fair_order``); with ``exclusive`` one at a time. Ray places tasks, so nothing is
 pinned here; each run still records its CPU share and co-runners on its node.
 """
@@ -22,9 +25,11 @@ from benchsuite.executors.base import (
     final_summary,
     record_dead_run,
     should_retry,
+    stopped_from_outside,
 )
+from benchsuite.lock import is_locked
 from benchsuite.results import FailureKind, RunSpec, RunSummary
-from benchsuite.stopping import request_stop
+from benchsuite.stopping import clear_stop, request_stop
 
 INSTALL_HINT = "The Ray executor needs Ray: pip install 'benchsuite[ray]' (or pip install ray)"
 
@@ -54,6 +59,8 @@ class RayExecutor:
     """Submit one run at a time (the next when the last one ended)."""
     poll_s: float = 0.5
     stopping: int = 0
+    halted: bool = False
+    """A run was stopped from outside (:func:`stopped_from_outside`): submit no new run."""
 
     def run(self, specs: list[RunSpec], on_tick: Callable[[], None] = lambda: None) -> GridOutcome:
         ray = _import_ray()
@@ -70,10 +77,11 @@ class RayExecutor:
         previous = signal.signal(signal.SIGINT, lambda *_: self._on_signal(ray, pending))
         try:
             while pending or queue:
-                while queue and len(pending) < limit and not self.stopping:
+                while queue and len(pending) < limit and not (self.stopping or self.halted):
                     spec, attempt = queue.pop(0)
+                    clear_stop(spec.run_dir)
                     pending[task.remote(spec, threads, self.exclusive)] = (spec, attempt)
-                if self.stopping and queue:
+                if (self.stopping or self.halted) and queue:
                     outcome.not_started += [spec for spec, _ in queue]
                     queue.clear()
                 if not pending:
@@ -85,6 +93,9 @@ class RayExecutor:
                     if summary is None:  # another process holds the run's lock
                         outcome.locked.append(spec)
                         continue
+                    if stopped_from_outside(summary, self.stopping) and not self.halted:
+                        self.halted = True
+                        self._stop_queued(pending)
                     if should_retry(summary, attempt, self.max_retries, self.stopping):
                         queue.insert(0, (spec, attempt + 1))
                         continue
@@ -95,6 +106,14 @@ class RayExecutor:
             ray.shutdown()
         on_tick()
         return outcome
+
+    @staticmethod
+    def _stop_queued(pending: dict) -> None:
+        """Tasks Ray holds but has not started (their runs hold no lock) stop as they start:
+        Ray is handed the whole grid at once, so halting submissions alone would not end it."""
+        for spec, _ in pending.values():
+            if not is_locked(spec.run_dir):
+                request_stop(spec.run_dir)
 
     def _on_signal(self, ray: Any, pending: dict) -> None:
         self.stopping += 1

@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -67,12 +68,13 @@ def _bench(out: Path, *extra: str, algo: str = "td3") -> subprocess.CompletedPro
 
 # Loaded by every Python process of a `bench run` started with `_at_step_env` (the spawned run
 # processes too, through PYTHONPATH): at a given step the run process itself SIGKILLs its
-# process group (the `bench run` parent and itself), or sends SIGTERM to the parent and waits
-# until the parent's stop request reaches it. The point is a step count, never how fast the
-# test polls or the run trains, so the tests hold on a busy machine and on a fast one.
+# process group (the `bench run` parent and itself), or sends SIGTERM to the parent (or, to
+# pause, writes a `paused` file for the test) and waits until a stop request reaches it. The
+# point is a step count, never how fast the test polls or the run trains, so the tests hold
+# on a busy machine and on a fast one.
 SITECUSTOMIZE = """
 import os
-if os.environ.get("BENCH_TEST_KILL_AT") or os.environ.get("BENCH_TEST_SIGTERM_AT"):
+if any(os.environ.get(f"BENCH_TEST_{k}_AT") for k in ("KILL", "SIGTERM", "PAUSE")):
     import signal, time
     from benchsuite import harness
     from benchsuite.stopping import STOP_FILE
@@ -83,10 +85,15 @@ if os.environ.get("BENCH_TEST_KILL_AT") or os.environ.get("BENCH_TEST_SIGTERM_AT
         _train_chunk(self, n_steps)
         kill_at = int(os.environ.get("BENCH_TEST_KILL_AT") or 0)
         term_at = int(os.environ.get("BENCH_TEST_SIGTERM_AT") or 0)
+        pause_at = int(os.environ.get("BENCH_TEST_PAUSE_AT") or 0)
         if kill_at and self.state.step >= kill_at:
             os.killpg(os.getpgid(0), signal.SIGKILL)
-        if term_at and self.state.step >= term_at and not (self.dir / STOP_FILE).exists():
+        waits = not (self.dir / STOP_FILE).exists()
+        if term_at and self.state.step >= term_at and waits:
             os.kill(os.getppid(), signal.SIGTERM)
+        if pause_at and self.state.step >= pause_at and waits:
+            (self.dir / "paused").touch()  # the test sees it and runs `bench stop`
+        if waits and (term_at or pause_at) and self.state.step >= (term_at or pause_at):
             deadline = time.monotonic() + 120
             while not (self.dir / STOP_FILE).exists() and time.monotonic() < deadline:
                 time.sleep(0.05)
@@ -97,7 +104,7 @@ if os.environ.get("BENCH_TEST_KILL_AT") or os.environ.get("BENCH_TEST_SIGTERM_AT
 
 def _at_step_env(tmp_path: Path, **at: int) -> dict[str, str]:
     """The environment for a `bench run` that is killed or stopped at a step (SITECUSTOMIZE):
-    ``kill=1100`` or ``sigterm=400``."""
+    ``kill=1100``, ``sigterm=400`` or ``pause=400``."""
     hooks = tmp_path / "hooks"
     hooks.mkdir(exist_ok=True)
     (hooks / "sitecustomize.py").write_text(SITECUSTOMIZE)
@@ -168,3 +175,47 @@ def test_sigterm_checkpoints_marks_interrupted_and_resumes(tmp_path):
     assert rerun.returncode == 0, rerun.stderr
     steps = [m["step"] for m in _evals(out)]
     assert steps == list(range(200, 1601, 200))
+
+
+def test_bench_stop_from_another_shell_checkpoints_and_winds_the_grid_down(tmp_path):
+    """`bench stop --wait`, run beside a live grid of 2 runs on 1 worker: the running run
+    checkpoints at its next chunk end and ends interrupted, the grid starts no new run and
+    exits 130, and the same `bench run` then resumes and finishes both."""
+    out = tmp_path / "r"
+    at = ARGS.index("--seeds")
+    two_seeds = [*ARGS[:at], "--seeds", "2", *ARGS[at + 2 :]]
+    grid = subprocess.Popen(
+        [*BENCH, "run", "--algo", "td3", *two_seeds, "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=_at_step_env(tmp_path, pause=400),
+    )
+    first = _run_dir(out)
+    deadline = time.monotonic() + 300  # a bound for a hung run, not a pace
+    while not (first / "paused").exists() and grid.poll() is None:
+        assert time.monotonic() < deadline, "the run never reached step 400"
+        time.sleep(0.2)
+    stop = subprocess.run(
+        [*BENCH, "stop", str(out), "--wait"], capture_output=True, text=True, timeout=300
+    )
+    assert stop.returncode == 0, stop.stdout + stop.stderr
+    assert "asked 1 running run(s)" in stop.stdout
+    assert "default/Pendulum-v1/td3/seed-0: interrupted at step 400" in stop.stdout
+    grid_out, _ = grid.communicate(timeout=300)
+    assert grid.returncode == 130, grid_out
+    assert "1 interrupted, 1 not started" in grid_out
+    assert not run_dir(out, "Pendulum-v1", "td3", seed=1).exists()
+    summary = json.loads((first / "summary.json").read_text())
+    assert (summary["status"], summary["steps_done"]) == ("interrupted", 400)
+    assert not (first / "stop.request").exists()
+
+    rerun = subprocess.run(
+        [*BENCH, "run", "--algo", "td3", *two_seeds, "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert rerun.returncode == 0, rerun.stdout + rerun.stderr
+    assert "2 runs: 2 to run (1 resuming)" in rerun.stdout
+    assert [m["step"] for m in _evals(out)] == list(range(200, 1601, 200))

@@ -1,0 +1,58 @@
+"""`bench stop`: which runs it asks to stop, and what it says (the live stop itself is tested
+end to end in tests/executors/test_resume_after_kill.py)."""
+
+from __future__ import annotations
+
+from benchsuite.lock import RunLock
+from benchsuite.results import prepare_run_dir
+from benchsuite.stopping import STOP_FILE
+from tests.conftest import one_spec
+
+
+def _runs(out):
+    """Three run folders: td3 seeds 0 and 1, sac seed 0 (nothing trained)."""
+    specs = [
+        one_spec(out, algo=["td3"], env=["Pendulum-v1"], seed_list=[0]),
+        one_spec(out, algo=["td3"], env=["Pendulum-v1"], seed_list=[1]),
+        one_spec(out, algo=["sac"], env=["Pendulum-v1"], seed_list=[0]),
+    ]
+    for spec in specs:
+        prepare_run_dir(spec)
+    return specs
+
+
+def test_only_running_runs_that_match_are_asked(bench, tmp_path):
+    td3_0, td3_1, sac_0 = _runs(tmp_path)
+    locks = [RunLock(s.run_dir) for s in (td3_0, sac_0)]  # td3 seed 1 is not running
+    try:
+        assert all(lock.acquire() for lock in locks)
+        result = bench("stop", str(tmp_path), "--algo", "td3")
+        assert result.code == 0, result.out + result.err
+        assert "asked 1 running run(s)" in result.out
+        assert "default/Pendulum-v1/td3/seed-0" in result.out
+        asked = [s for s in (td3_0, td3_1, sac_0) if (s.run_dir / STOP_FILE).exists()]
+        assert asked == [td3_0]
+        status = bench("status", str(tmp_path))
+        assert "stop requested (bench stop)" in status.out
+
+        result = bench("stop", str(tmp_path), "--seed", "1")  # seed 1 is not running
+        assert result.code == 1
+        assert "nothing to stop" in result.out
+        assert not (sac_0.run_dir / STOP_FILE).exists()
+
+        result = bench("stop", str(tmp_path))
+        assert result.code == 0
+        assert (sac_0.run_dir / STOP_FILE).exists()
+        assert not (td3_1.run_dir / STOP_FILE).exists()
+    finally:
+        for lock in locks:
+            lock.release()
+
+
+def test_bad_input_exits_2_and_touches_nothing(bench, tmp_path):
+    specs = _runs(tmp_path)
+    assert bench("stop", str(tmp_path / "missing")).code == 2
+    result = bench("stop", str(tmp_path), "--seed", "one")
+    assert result.code == 2
+    assert "--seed expects comma-separated integers" in result.err
+    assert not any((s.run_dir / STOP_FILE).exists() for s in specs)
