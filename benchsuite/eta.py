@@ -4,8 +4,10 @@ A run measures its own rate as it goes (:class:`RateMeter`, in the harness) and 
 ``status.json`` says it (``rate_sps``: environment steps per wall second at the pace of its
 current evaluation interval, the last evaluation's duration included; status files of older
 versions lack it, and then the training ``sps`` stands in). A run that has no rate yet, or
-has not started, is estimated at the mean rate of the runs of its (env, algo) measured so
-far, else of all runs measured. The grid's end: every running run finishes its remaining
+has not started, is estimated at its own last recorded interval (``metrics.jsonl``: a run
+resumed in an earlier sitting, before it has timed a chunk), else at the mean rate of the
+runs of its (env, algo) measured so far, else of its algorithm's runs on other tasks, else
+of all runs measured. The grid's end: every running run finishes its remaining
 steps, and each queued run, in queue order, starts on the first worker that frees up (list
 scheduling).
 
@@ -21,18 +23,22 @@ import socket
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import psutil
 
 from benchsuite.results import (
     ENDED,
+    METRICS_FILE,
     LiveStatus,
+    Metric,
     RunSpec,
     RunState,
     peek_status,
     read_config,
     read_json,
+    read_jsonl,
     read_status,
     write_json,
 )
@@ -100,11 +106,37 @@ class RunProgress:
         return min(1.0, self.step / self.steps) if self.steps > 0 else 0.0
 
 
+def recorded_rate(run_dir: Path) -> float | None:
+    """The run's rate over its last completed evaluation interval, from ``metrics.jsonl``:
+    steps over training plus evaluation seconds between its last two evaluations (None with
+    fewer). What a resumed run goes at until it has timed a chunk of its own."""
+    last: list[dict[str, Any]] = []
+    for record in read_jsonl(run_dir / METRICS_FILE):
+        last = [*last[-1:], record]
+    if len(last) < 2:
+        return None
+    try:
+        steps = last[1][Metric.STEP] - last[0][Metric.STEP]
+        seconds = sum(last[1][k] - last[0][k] for k in (Metric.TIME_TRAIN_S, Metric.TIME_EVAL_S))
+    except (KeyError, TypeError):
+        return None
+    return steps / seconds if steps > 0 and seconds > 0 else None
+
+
+def _with_recorded_rate(status: LiveStatus | None, run_dir: Path) -> float | None:
+    """The run's recorded rate where its status has none to give (a run resumed in an
+    earlier sitting, before its first timed chunk; else None: nothing read)."""
+    if status is None or status.rate_sps or status.sps:
+        return None
+    return recorded_rate(run_dir)
+
+
 def progress_of(spec: RunSpec, since: float) -> RunProgress:
     """A run's progress from its ``status.json`` in a grid started at ``since`` (epoch s);
     the live view's reader, so a malformed status file counts as none."""
     status = peek_status(spec.run_dir)
-    return from_status(spec.label, (spec.env_id, spec.algo), spec.steps, status, since)
+    recorded = _with_recorded_rate(status, spec.run_dir)
+    return from_status(spec.label, (spec.env_id, spec.algo), spec.steps, status, since, recorded)
 
 
 def run_progress(run_dir: Path) -> RunProgress:
@@ -121,18 +153,25 @@ def run_progress(run_dir: Path) -> RunProgress:
         int(config.get("steps") or 0),
         status,
         since=0.0,
+        recorded_rate=_with_recorded_rate(status, run_dir),
     )
 
 
 def from_status(
-    label: str, group: tuple[str, str], steps: int, status: LiveStatus | None, since: float
+    label: str,
+    group: tuple[str, str],
+    steps: int,
+    status: LiveStatus | None,
+    since: float,
+    recorded_rate: float | None = None,
 ) -> RunProgress:
     """Progress from a run's ``status.json`` (None: it has none); a status older than
     ``since`` (left by an earlier call, e.g. an interrupted run waiting to resume) counts as
-    queued."""
+    queued. The rate: the status's, else its training steps/s, else ``recorded_rate`` (the
+    run's own last interval, :func:`recorded_rate`)."""
     if status is None:
         return RunProgress(label, group, RunState.QUEUED, 0, steps)
-    rates = [r for r in (status.rate_sps, status.sps) if r is not None and r > 0]
+    rates = [r for r in (status.rate_sps, status.sps, recorded_rate) if r is not None and r > 0]
     rate = float(rates[0]) if rates else None
     fresh = status.updated is not None and status.updated >= since
     state = status.state if fresh else RunState.QUEUED
@@ -140,9 +179,12 @@ def from_status(
 
 
 def estimated_rate(progress: Sequence[RunProgress], group: tuple[str, str]) -> float | None:
-    """Mean measured rate of ``group``'s runs, else of all runs, else None."""
+    """Mean measured rate of ``group``'s runs, else of the same algorithm's runs on other
+    tasks, else of all runs, else None. (Algorithms differ in cost far more than tasks do:
+    SimBa runs at a fiftieth of TD3's pace, on every task.)"""
     same = [p.rate_sps for p in progress if p.group == group and p.rate_sps]
-    known = same or [p.rate_sps for p in progress if p.rate_sps]
+    algo = [p.rate_sps for p in progress if p.group[1] == group[1] and p.rate_sps]
+    known = same or algo or [p.rate_sps for p in progress if p.rate_sps]
     return float(np.mean(known)) if known else None
 
 
@@ -299,16 +341,18 @@ def read_queues(root: Path) -> list[Queue]:
         if not psutil.pid_exists(pid):
             continue
         since = float(queue.get("started") or 0.0)
+        dirs = [path.parent / r["dir"] for r in queue.get("runs", [])]
+        statuses = [read_status(d) for d in dirs]
         progress = [
             from_status(
                 r["label"],
                 (r["env"], r["algo"]),
                 int(r["steps"]),
-                read_status(path.parent / r["dir"]),
+                status,
                 since,
+                _with_recorded_rate(status, d),
             )
-            for r in queue.get("runs", [])
+            for r, status, d in zip(queue.get("runs", []), statuses, dirs, strict=True)
         ]
-        dirs = [path.parent / r["dir"] for r in queue.get("runs", [])]
         found.append(Queue(path.parent, int(queue.get("workers") or 1), progress, dirs))
     return found

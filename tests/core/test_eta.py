@@ -49,6 +49,49 @@ def test_rates_estimated_from_the_same_group_then_from_all() -> None:
     assert eta.estimated_rate([_run("td3", "queued", 0, None)], ("Env-v0", "td3")) is None
 
 
+def test_an_algorithm_on_a_new_task_is_estimated_at_its_own_pace_elsewhere() -> None:
+    """SimBa on Walker2d before any of its Walker2d runs is timed: its Hopper runs' rate (4),
+    not the mean of every run (TD3's 200 would promise an hour's run in a minute)."""
+    progress = [
+        RunProgress("a", ("Hopper-v5", "simba"), RunState.RUNNING, 6000, 50_000, 4.0),
+        RunProgress("b", ("Hopper-v5", "td3"), RunState.RUNNING, 6000, 50_000, 200.0),
+        RunProgress("c", ("Walker2d-v5", "simba"), RunState.QUEUED, 0, 50_000),
+    ]
+    assert eta.estimated_rate(progress, ("Walker2d-v5", "simba")) == 4.0
+    assert eta.estimated_rate(progress, ("Walker2d-v5", "sac")) == 102.0  # none of its own
+
+
+def test_a_resumed_run_goes_at_its_recorded_pace_until_it_times_a_chunk(tmp_path) -> None:
+    """Resumed, it has timed nothing yet (status.json without a rate, as the harness writes
+    it at a resume; the version that ran SimBa's study runs wrote none until an evaluation):
+    its last recorded interval stands in, the steps over that interval's training and
+    evaluation seconds, not other runs' rates."""
+    spec = one_spec(tmp_path, algo=["td3"], env=["Pendulum-v1"], steps=50_000)
+    prepare_run_dir(spec)
+    records = [
+        {"step": 5000, "time_train_s": 1.0, "time_eval_s": 1.0},  # the warm-up: fast
+        {"step": 10000, "time_train_s": 1251.0, "time_eval_s": 1.5},  # 5,000 in 1,250.5 s
+        {"step": 15000, "time_train_s": 2488.5, "time_eval_s": 2.0},  # 5,000 in 1,238 s
+    ]
+    (spec.run_dir / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in records))
+    write_json(spec.run_dir / STATUS_FILE, {"state": "running", "step": 15000,
+                                            "updated": time.time()})
+    assert eta.recorded_rate(spec.run_dir) == pytest.approx(5000 / 1238)
+    progress = eta.run_progress(spec.run_dir)
+    assert progress.rate_sps == pytest.approx(5000 / 1238)
+    assert eta.progress_of(spec, since=0.0).rate_sps == pytest.approx(5000 / 1238)
+    # Once the run has timed a chunk, its own rate counts.
+    write_json(spec.run_dir / STATUS_FILE, {"state": "running", "step": 16000, "rate_sps": 3.0,
+                                            "updated": time.time()})
+    assert eta.run_progress(spec.run_dir).rate_sps == 3.0
+    # One evaluation only (the warm-up's): no interval to go by.
+    (spec.run_dir / "metrics.jsonl").write_text(json.dumps(records[0]) + "\n")
+    write_json(spec.run_dir / STATUS_FILE, {"state": "running", "step": 5000,
+                                            "updated": time.time()})
+    assert eta.recorded_rate(spec.run_dir) is None
+    assert eta.run_progress(spec.run_dir).rate_sps is None
+
+
 def test_finish_times_and_grid_progress() -> None:
     progress = [
         _run("td3", "running", 500, 10.0),  # 50 s left
