@@ -462,7 +462,6 @@ def _execute_locked(
             if stop.requested:
                 run.maybe_checkpoint(started, force=True)
                 interrupted = True
-                stop.clear()  # honoured: the folder keeps no stale request
                 run.log.info("stop requested: checkpointed at step %d", run.state.step)
                 break
             run.train_chunk(run.next_chunk())
@@ -483,6 +482,7 @@ def _execute_locked(
             else:
                 rate.trained(run.state.step, run.wall_s(started))
             run.write_status(RunState.RUNNING, record)
+        stop.clear()  # honoured, or moot (the run reached its end first): none left behind
         if run.state.step >= spec.steps:
             run.save_final_policy()
     except CheckpointWriteError as exc:

@@ -79,9 +79,10 @@ def final_summary(spec: RunSpec) -> RunSummary:
 
 def stopped_from_outside(summary: RunSummary, stopping: int) -> bool:
     """Whether a run ended interrupted while its grid was not stopping: someone stopped it from
-    outside (``bench stop``, a ``stop.request`` file, a signal sent to the run's own process).
-    The executor then starts no new run, so a stopped grid winds down instead of filling the
-    freed slot; the runs still going finish as usual."""
+    outside (``bench stop``, a ``stop.request`` file, a signal sent to the run's own process),
+    or it could not write a checkpoint (a full disk, where the next runs would fare no
+    better). The executor then starts no new run, so a stopped grid winds down instead of
+    filling the freed slot; the runs still going finish as usual."""
     return summary.status is RunState.INTERRUPTED and not stopping
 
 
