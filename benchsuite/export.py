@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from benchsuite.errors import UserError
+from benchsuite.lock import is_locked
 from benchsuite.results import (
     CONFIG_FILE,
     EVENTS_FILE,
@@ -74,7 +75,10 @@ def plan_export(source: Path, dest: Path) -> tuple[list[Path], ExportOutcome]:
         rel = run_dir.relative_to(source)
         summary = read_summary(run_dir)  # a malformed summary stops the export (named)
         if summary is None or summary.status is not RunState.DONE:
-            state = "no summary" if summary is None else summary.status.value
+            if is_locked(run_dir):
+                state = RunState.RUNNING.value
+            else:
+                state = "no summary" if summary is None else summary.status.value
             outcome.not_done.append((rel, state))
             continue
         target = dest / rel

@@ -8,7 +8,7 @@ from pathlib import Path
 import pandas as pd
 
 from benchsuite.export import RESULT_FILES
-from benchsuite.lock import LOCK_FILE
+from benchsuite.lock import LOCK_FILE, RunLock
 from benchsuite.results import (
     CHECKPOINT_DIR,
     CONFIG_FILE,
@@ -79,12 +79,16 @@ def test_runs_not_done_stay_behind_and_are_listed(bench, tmp_path):
         SyntheticRun("td3", "Hopper-v5", 0),
         SyntheticRun("td3", "Hopper-v5", 1, summary=RunState.FAILED),
         SyntheticRun("td3", "Hopper-v5", 2, summary=None),
+        SyntheticRun("td3", "Hopper-v5", 3, summary=None),
     ])
-    result = bench("export", str(tmp_path / "results"), str(tmp_path / "shared"))
+    with RunLock(tmp_path / "results" / "default" / "Hopper-v5" / "td3" / "seed-3") as lock:
+        assert lock.acquire()  # a live process runs seed 3
+        result = bench("export", str(tmp_path / "results"), str(tmp_path / "shared"))
     assert result.code == 0
     assert [r.name for r in find_run_dirs(tmp_path / "shared")] == ["seed-0"]
-    assert "2 not done, not exported:" in result.out
+    assert "3 not done, not exported:" in result.out
     assert "seed-1 (failed)" in result.out and "seed-2 (no summary)" in result.out
+    assert "seed-3 (running)" in result.out
 
 
 def test_a_destination_holding_another_run_stops_the_export_before_any_copy(bench, tmp_path):
