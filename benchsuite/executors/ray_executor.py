@@ -4,10 +4,9 @@ Results go to ``--out`` as usual, which must be storage shared by every node. Ra
 optional extra (``pip install 'benchsuite[ray]'``). Ctrl-C asks every run handed to Ray to
 checkpoint and stop through its ``stop.request`` file (visible to remote workers on the
 shared storage; a run Ray has not started yet stops as it starts); a second Ctrl-C cancels
-the tasks at once. A run stopped from outside
-(``bench stop``) lets the running ones finish; the runs Ray has not started yet stop as they
-start (at their resume step), so the grid winds down. Runs are submitted in the fair
-order (``fair_order``); with ``exclusive`` one at a time. Ray places tasks, so nothing is
+the tasks at once. A run stopped from outside (``bench stop``) lets the running ones finish;
+the runs Ray has not started yet stop as they start (at their resume step), so the grid winds
+down. Runs are submitted in the fair order (``fair_order``); with ``exclusive`` one at a time. Ray places tasks, so nothing is
 pinned here; each run still records its CPU share and co-runners on its node.
 """
 
