@@ -325,7 +325,9 @@ def status(
     console.print(", ".join(f"{n} {state}" for state, n in counts(states).items()))
     for queue in queues:
         grid = eta.grid_progress(queue.progress, queue.workers)
-        line = f"{queue.folder}: {grid_line(grid, queue.workers)}"
+        several = sum(q.folder == queue.folder for q in queues) > 1
+        name = f"{queue.folder} (bench run {queue.pid})" if several else f"{queue.folder}"
+        line = f"{name}: {grid_line(grid, queue.workers)}"
         console.print(line, markup=False, highlight=False)
 
 

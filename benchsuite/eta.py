@@ -11,8 +11,9 @@ of all runs measured. The grid's end: every running run finishes its remaining
 steps, and each queued run, in queue order, starts on the first worker that frees up (list
 scheduling).
 
-``bench run`` writes the queue of a grid to ``<out>/<experiment>/queue.json`` while it runs
-(docs/results.md), so ``bench status`` can show the runs waiting behind the running ones.
+``bench run`` writes the queue of a grid to ``<out>/<experiment>/queue-<host>-<pid>.json``
+while it runs (docs/results.md), so ``bench status`` can show the runs waiting behind the
+running ones.
 """
 
 from __future__ import annotations
@@ -43,7 +44,15 @@ from benchsuite.results import (
     write_json,
 )
 
-QUEUE_FILE = "queue.json"
+QUEUE_GLOB = "queue-*.json"
+"""The queue files of live ``bench run`` calls, one per call (:func:`queue_path`)."""
+
+
+def queue_path(folder: Path) -> Path:
+    """This process's queue file in the experiment folder ``folder``: one per ``bench run``
+    call, so two calls running one experiment (one per task, say) each keep theirs and one
+    ending does not remove the other's."""
+    return folder / f"queue-{socket.gethostname()}-{os.getpid()}.json"
 
 
 class RateMeter:
@@ -295,7 +304,7 @@ def write_queue(specs: Sequence[RunSpec], workers: int, since: float) -> list[Pa
     for folder, runs in by_folder.items():
         folder.mkdir(parents=True, exist_ok=True)
         write_json(
-            folder / QUEUE_FILE,
+            queue_path(folder),
             {
                 "host": socket.gethostname(),
                 "pid": os.getpid(),
@@ -313,7 +322,7 @@ def write_queue(specs: Sequence[RunSpec], workers: int, since: float) -> list[Pa
                 ],
             },
         )
-        written.append(folder / QUEUE_FILE)
+        written.append(queue_path(folder))
     return written
 
 
@@ -326,14 +335,15 @@ class Queue:
     progress: list[RunProgress]
     dirs: list[Path]
     """The run folders, in the order of ``progress``."""
+    pid: int = 0
+    """The ``bench run`` process running the grid."""
 
 
 def read_queues(root: Path) -> list[Queue]:
     """The queues of grids that a live ``bench run`` on this host is running under ``root``
     (a queue left by a process that died is ignored)."""
     found = []
-    paths = [root / QUEUE_FILE] if (root / QUEUE_FILE).is_file() else []
-    for path in paths or sorted(root.rglob(QUEUE_FILE)):
+    for path in sorted(root.rglob(QUEUE_GLOB)):
         queue = read_json(path) or {}
         pid = queue.get("pid")
         if queue.get("host") != socket.gethostname() or not isinstance(pid, int):
@@ -354,5 +364,6 @@ def read_queues(root: Path) -> list[Queue]:
             )
             for r, status, d in zip(queue.get("runs", []), statuses, dirs, strict=True)
         ]
-        found.append(Queue(path.parent, int(queue.get("workers") or 1), progress, dirs))
+        workers = int(queue.get("workers") or 1)
+        found.append(Queue(path.parent, workers, progress, dirs, pid))
     return found

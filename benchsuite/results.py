@@ -585,7 +585,7 @@ def read_config(run_dir: Path) -> dict[str, Any] | None:
 
 
 def read_json(path: Path) -> dict[str, Any] | None:
-    """A JSON file's content, None if it is absent or not JSON (for ``queue.json``)."""
+    """A JSON file's content, None if it is absent or not JSON (for the queue files)."""
     try:
         return json.loads(path.read_text())
     except (FileNotFoundError, json.JSONDecodeError):

@@ -6,8 +6,9 @@ checkpoint and stop through its ``stop.request`` file (visible to remote workers
 shared storage; a run Ray has not started yet stops as it starts); a second Ctrl-C cancels
 the tasks at once. A run stopped from outside (``bench stop``) lets the running ones finish;
 the runs Ray has not started yet stop as they start (at their resume step), so the grid winds
-down. Runs are submitted in the fair order (``fair_order``); with ``exclusive`` one at a time. Ray places tasks, so nothing is
-pinned here; each run still records its CPU share and co-runners on its node.
+down. Runs are submitted in the fair order (``fair_order``); with ``exclusive`` one at a time.
+Ray places tasks, so nothing is pinned here; each run still records its CPU share and
+co-runners on its node.
 """
 
 from __future__ import annotations

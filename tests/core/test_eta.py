@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -230,10 +231,38 @@ def test_bench_status_shows_queue_and_eta(bench, tmp_path: Path) -> None:
         result.out
     )
     assert "1 finished" not in result.out and "0 finished, 1 running, 1 queued" in result.out
-    queue = json.loads((tmp_path / "default" / eta.QUEUE_FILE).read_text())
+    queue = json.loads(eta.queue_path(tmp_path / "default").read_text())
     assert [r["label"] for r in queue["runs"]] == [
         "default/Pendulum-v1/td3/seed-0", "default/Pendulum-v1/td3/seed-1",
     ]
+
+
+def test_two_bench_runs_of_one_experiment_keep_a_queue_each(bench, tmp_path: Path) -> None:
+    """One `bench run` per task on one experiment (the reference study's SimBa runs): each
+    call's queue shows, and one call's end removes its own queue only."""
+    def specs(env):
+        return [one_spec(tmp_path, algo=["simba"], env=[env], seed_list=[s], steps=1000)
+                for s in (0, 1)]
+
+    hopper, walker = specs("Hopper-v5"), specs("Walker2d-v5")
+    other = eta.queue_path(tmp_path / "default").with_name("queue-other.json")
+    eta.write_queue(walker, workers=1, since=time.time() - 1)[0].rename(other)
+    text = json.loads(other.read_text())
+    other.write_text(json.dumps({**text, "pid": os.getppid()}))  # another live process
+    mine = eta.write_queue(hopper, workers=1, since=time.time() - 1)
+    prepare_run_dir(one_spec(tmp_path, algo=["td3"], env=["Pendulum-v1"]))  # a run to list
+    result = bench("status", str(tmp_path), "--state", "queued")
+    assert result.code == 0, result.err
+    queued = [f"default/{env}/simba/seed-{s}" for env in ("Hopper-v5", "Walker2d-v5")
+              for s in (0, 1)]
+    assert all(label in result.out for label in queued), result.out
+    assert f"(bench run {os.getpid()})" in result.out
+    assert f"(bench run {os.getppid()})" in result.out
+    for path in mine:
+        path.unlink()
+    assert other.exists()
+    left = eta.read_queues(tmp_path)
+    assert [q.pid for q in left] == [os.getppid()]
 
 
 def test_bench_status_state_lists_only_those_runs_and_counts_all(bench, tmp_path: Path) -> None:
