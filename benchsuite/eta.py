@@ -46,6 +46,8 @@ from benchsuite.results import (
 
 QUEUE_GLOB = "queue-*.json"
 """The queue files of live ``bench run`` calls, one per call (:func:`queue_path`)."""
+LEGACY_QUEUE_FILE = "queue.json"
+"""The one queue file per experiment of earlier versions (read, never written)."""
 
 
 def queue_path(folder: Path) -> Path:
@@ -343,7 +345,8 @@ def read_queues(root: Path) -> list[Queue]:
     """The queues of grids that a live ``bench run`` on this host is running under ``root``
     (a queue left by a process that died is ignored)."""
     found = []
-    for path in sorted(root.rglob(QUEUE_GLOB)):
+    legacy = root.rglob(LEGACY_QUEUE_FILE)
+    for path in sorted([*root.rglob(QUEUE_GLOB), *legacy]):
         queue = read_json(path) or {}
         pid = queue.get("pid")
         if queue.get("host") != socket.gethostname() or not isinstance(pid, int):
