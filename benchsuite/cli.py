@@ -205,6 +205,7 @@ def _planned_action(planned: Any, retry_failed: bool) -> tuple[str, str, str]:
 
 def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> int:
     from benchsuite import eta, ledger
+    from benchsuite.commands import record_call
     from benchsuite.executors.base import fair_order
     from benchsuite.memory import memory_warning
     from benchsuite.progress import ProgressView
@@ -229,6 +230,7 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
     if warning:
         err_console.print(f"[yellow]warning:[/yellow] {escape(warning)}", highlight=False)
     todo = fair_order(todo)  # the order the executors start them in, shown as such
+    record_call(todo, sys.argv[1:], Path.cwd())  # so bench status can say how to resume
     with ProgressView(todo, console, concurrent) as view:
         queues = eta.write_queue(todo, concurrent, view.since)
         try:
@@ -323,12 +325,34 @@ def status(
                 table.add_row(p.label, RunState.QUEUED.value, bar, steps, left)
     console.print(table)
     console.print(", ".join(f"{n} {state}" for state, n in counts(states).items()))
+    _print_resume_calls(states)
     for queue in queues:
         grid = eta.grid_progress(queue.progress, queue.workers)
         several = sum(q.folder == queue.folder for q in queues) > 1
         name = f"{queue.folder} (bench run {queue.pid})" if several else f"{queue.folder}"
         line = f"{name}: {grid_line(grid, queue.workers)}"
         console.print(line, markup=False, highlight=False)
+
+
+def _print_resume_calls(states: list) -> None:
+    """The recorded ``bench run`` calls that resume the interrupted runs and retry the failed
+    ones (:mod:`benchsuite.commands`), one line per call."""
+    from benchsuite.commands import resume_calls
+    from benchsuite.results import RunState
+
+    for state, verb, extra in (
+        (RunState.INTERRUPTED, "resume", ()),
+        (RunState.FAILED, "retry", ("--retry-failed",)),
+    ):
+        runs = [(s.run_dir, s.run_id) for s in states if s.state is state]
+        for call, dirs in resume_calls(runs).items():
+            flags = [f for f in extra if f not in call.argv]
+            console.print(
+                f"to {verb} {len(dirs)} {state.value} run(s): {call.shell(flags)}",
+                markup=False,
+                highlight=False,
+                soft_wrap=True,
+            )
 
 
 @app.command()

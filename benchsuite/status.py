@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 from benchsuite.lock import is_locked
@@ -34,12 +35,14 @@ class StatusRow:
     step: int
     steps: int
     cause: str = ""
+    run_id: str = ""
 
 
 def run_state(run_dir: Path) -> StatusRow:
     """Where the run in ``run_dir`` stands: running if a process holds its lock, else what
     its summary says (interrupted without one); ResultsFileError on a malformed file."""
     config = read_config(run_dir) or {}
+    row = partial(StatusRow, run_id=str(config.get("run_id") or ""))
     summary = read_summary(run_dir)
     status = read_status(run_dir)
     label = "/".join(
@@ -48,19 +51,19 @@ def run_state(run_dir: Path) -> StatusRow:
     step, steps = status.step if status else 0, int(config.get("steps") or 0)
     if is_locked(run_dir):
         cause = "stop requested (bench stop)" if stop_requested(run_dir) else ""
-        return StatusRow(run_dir, label, RunState.RUNNING, step, steps, cause)
+        return row(run_dir, label, RunState.RUNNING, step, steps, cause)
     # A run that stopped: the furthest step it recorded (a failed resume leaves status.json
     # at the step it failed to resume to; a process that died early leaves none).
     recorded = summary.steps_done if summary and summary.steps_done else 0
     step = max(step, last_recorded_step(run_dir), recorded)
     state = ended_state(summary)
     if summary is None:
-        return StatusRow(run_dir, label, state, step, steps, "no summary (process died)")
+        return row(run_dir, label, state, step, steps, "no summary (process died)")
     if state is RunState.DONE:
-        return StatusRow(run_dir, label, state, summary.steps_done or step, steps)
+        return row(run_dir, label, state, summary.steps_done or step, steps)
     if summary.failure is not None:
-        return StatusRow(run_dir, label, state, step, steps, str(summary.failure))
-    return StatusRow(run_dir, label, state, step, steps, summary.message or "")
+        return row(run_dir, label, state, step, steps, str(summary.failure))
+    return row(run_dir, label, state, step, steps, summary.message or "")
 
 
 def collect(root: Path) -> list[StatusRow]:

@@ -209,6 +209,10 @@ def test_bench_stop_from_another_shell_checkpoints_and_winds_the_grid_down(tmp_p
     summary = json.loads((first / "summary.json").read_text())
     assert (summary["status"], summary["steps_done"]) == ("interrupted", 400)
     assert not (first / "stop.request").exists()
+    # bench status names the call that resumes it (the grid's own, from where it ran).
+    status = subprocess.run([*BENCH, "status", str(out)], capture_output=True, text=True)
+    resume = f"to resume 1 interrupted run(s): cd {os.getcwd()} && bench run --algo td3 "
+    assert resume in status.stdout, status.stdout
 
     rerun = subprocess.run(
         [*BENCH, "run", "--algo", "td3", *two_seeds, "--out", str(out)],
