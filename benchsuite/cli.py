@@ -92,6 +92,13 @@ def run(
     run_timeout: Annotated[
         float | None, typer.Option(help="Kill a run after this many seconds (local)")
     ] = None,
+    stop_after: Annotated[
+        str | None,
+        typer.Option(
+            help="Stop the grid gracefully this long after it starts (2h30m, 90m, 45s): the "
+            "running runs checkpoint, no new run starts; rerun to resume (a job's walltime)"
+        ),
+    ] = None,
     executor: Annotated[str, typer.Option(help="local | ray")] = "local",
     ray_address: Annotated[str | None, typer.Option(help="Ray cluster address")] = None,
     ray_cpus_per_run: Annotated[float, typer.Option(help="CPUs per Ray task")] = 1.0,
@@ -104,6 +111,7 @@ def run(
 ) -> None:
     """Run the grid algorithms x environments x seeds; skip finished runs, resume others."""
     from benchsuite.experiment import build_experiment, expand, load_experiment_file
+    from benchsuite.stopping import parse_duration
 
     if executor not in ("local", "ray"):
         raise UserError(f"--executor must be local or ray, got '{executor}'")
@@ -119,6 +127,12 @@ def run(
             raise UserError(f"{flag} must be a positive number of {unit}, got {value}")
     if threads_per_run is not None and threads_per_run <= 0:
         raise UserError(f"--threads-per-run must be positive, got {threads_per_run}")
+    stop_after_s = None if stop_after is None else parse_duration(stop_after)
+    if stop_after is not None and stop_after_s is None:
+        raise UserError(
+            f"--stop-after expects a positive duration such as 2h30m, 90m, 45s or 3600 "
+            f"(seconds), got '{stop_after}'"
+        )
     file_fields = load_experiment_file(experiment_file) if experiment_file else {}
     assignments = dict(parse_assignment(item) for item in set_ or [])
     cli_fields: dict[str, Any] = dict(
@@ -159,6 +173,7 @@ def run(
         runner = LocalExecutor(
             concurrent, max_retries, run_timeout, threads_per_run, exp.exclusive, pin
         )
+    runner.stop_after_s = stop_after_s
     raise typer.Exit(_run_grid(specs, runner, concurrent, retry_failed))
 
 
@@ -238,6 +253,9 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
         finally:
             for path in queues:
                 path.unlink(missing_ok=True)
+    if runner.deadline_reached:
+        after = eta.format_duration(runner.stop_after_s)
+        console.print(f"--stop-after: the grid was stopped after {after}", markup=False)
     for spec in outcome.by_state(RunState.FAILED):
         message = escape(f"{spec.label}: {outcome.summaries[spec.run_id].failure}")
         err_console.print(

@@ -9,6 +9,7 @@ is what ``bench stop`` writes. A second signal in the same process stops at once
 from __future__ import annotations
 
 import os
+import re
 import signal
 from pathlib import Path
 
@@ -92,3 +93,20 @@ def stop_running_runs(
 def stop_requested(run_dir: Path) -> bool:
     """Whether a stop request waits in ``run_dir`` (the run has not reached a chunk end yet)."""
     return (run_dir / STOP_FILE).exists()
+
+
+_NUMBER = r"(\d+(?:\.\d+)?)"
+_DURATION = re.compile(rf"(?:{_NUMBER}h)?(?:{_NUMBER}m)?(?:{_NUMBER}s)?")
+
+
+def parse_duration(text: str) -> float | None:
+    """Seconds in ``2h30m``, ``90m``, ``45s``, ``1h``, ``3600`` (plain seconds); None if
+    ``text`` is not such a duration (``2h30``: 30 what?) or is not positive."""
+    text = text.strip()
+    plain = re.fullmatch(_NUMBER, text)
+    match = _DURATION.fullmatch(text if plain is None else f"{text}s")
+    if match is None or not any(match.groups()):
+        return None
+    hours, minutes, seconds = (float(g) if g else 0.0 for g in match.groups())
+    total = hours * 3600 + minutes * 60 + seconds
+    return total if total > 0 else None

@@ -5,6 +5,7 @@ a process that dies without writing ``summary.json`` is recorded as killed (or t
 Ctrl-C / SIGTERM: the first asks every running run to checkpoint and stop (they are marked
 interrupted and resume on the next ``bench run``); the second kills them at once. A run
 stopped from outside (``bench stop``) lets the others finish but no new run starts.
+``--stop-after`` stops the grid as the first Ctrl-C does once its time is up.
 
 Fair by default: the grid runs in :func:`~benchsuite.executors.base.fair_order` (algorithms
 and tasks interleaved), and each worker slot is pinned to its own cores when workers x
@@ -87,6 +88,9 @@ class LocalExecutor:
     stopping: int = 0
     halted: bool = False
     """A run was stopped from outside (:func:`stopped_from_outside`): start no new run."""
+    stop_after_s: float | None = None
+    """``--stop-after``: this long after the grid starts, stop it as a first Ctrl-C does."""
+    deadline_reached: bool = False
     _running: dict[str, _Running] = field(default_factory=dict)
 
     def _on_signal(self, signum: int, frame: object) -> None:
@@ -96,6 +100,14 @@ class LocalExecutor:
                 request_stop(item.spec.run_dir)
             elif item.proc.is_alive():
                 item.proc.kill()
+
+    def _stop_at_deadline(self, deadline: float | None) -> None:
+        """Past ``deadline`` (monotonic s): every running run checkpoints and stops, no new
+        run starts (the first Ctrl-C's stop, once)."""
+        if deadline is None or self.stopping or time.monotonic() < deadline:
+            return
+        self.deadline_reached = True
+        self._on_signal(signal.SIGTERM, None)
 
     def run(self, specs: list[RunSpec], on_tick: Callable[[], None] = lambda: None) -> GridOutcome:
         previous = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -112,7 +124,9 @@ class LocalExecutor:
         cores = affinity.core_sets(workers, threads) if self.pin else []
         queue = [(spec, 0) for spec in (fair_order(specs) if self.fair else specs)]
         outcome = GridOutcome()
+        deadline = None if self.stop_after_s is None else time.monotonic() + self.stop_after_s
         while queue or self._running:
+            self._stop_at_deadline(deadline)
             while queue and len(self._running) < workers and not (self.stopping or self.halted):
                 spec, attempt = queue.pop(0)
                 slot = min(set(range(workers)) - {r.slot for r in self._running.values()})

@@ -6,7 +6,8 @@ checkpoint and stop through its ``stop.request`` file (visible to remote workers
 shared storage; a run Ray has not started yet stops as it starts); a second Ctrl-C cancels
 the tasks at once. A run stopped from outside (``bench stop``) lets the running ones finish;
 the runs Ray has not started yet stop as they start (at their resume step), so the grid winds
-down. Runs are submitted in the fair order (``fair_order``); with ``exclusive`` one at a time.
+down. ``--stop-after`` stops the grid as the first Ctrl-C does once its time is up. Runs are
+submitted in the fair order (``fair_order``); with ``exclusive`` one at a time.
 Ray places tasks, so nothing is pinned here; each run still records its CPU share and
 co-runners on its node.
 """
@@ -14,6 +15,7 @@ co-runners on its node.
 from __future__ import annotations
 
 import signal
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -61,6 +63,9 @@ class RayExecutor:
     stopping: int = 0
     halted: bool = False
     """A run was stopped from outside (:func:`stopped_from_outside`): submit no new run."""
+    stop_after_s: float | None = None
+    """``--stop-after``: this long after the grid starts, stop it as a first Ctrl-C does."""
+    deadline_reached: bool = False
 
     def run(self, specs: list[RunSpec], on_tick: Callable[[], None] = lambda: None) -> GridOutcome:
         ray = _import_ray()
@@ -75,8 +80,12 @@ class RayExecutor:
         pending: dict[Any, tuple[RunSpec, int]] = {}
         outcome = GridOutcome()
         previous = signal.signal(signal.SIGINT, lambda *_: self._on_signal(ray, pending))
+        deadline = None if self.stop_after_s is None else time.monotonic() + self.stop_after_s
         try:
             while pending or queue:
+                if deadline is not None and not self.stopping and time.monotonic() >= deadline:
+                    self.deadline_reached = True
+                    self._on_signal(ray, pending)
                 while queue and len(pending) < limit and not (self.stopping or self.halted):
                     spec, attempt = queue.pop(0)
                     clear_stop(spec.run_dir)

@@ -56,3 +56,18 @@ def test_bad_input_exits_2_and_touches_nothing(bench, tmp_path):
     assert result.code == 2
     assert "--seed expects comma-separated integers" in result.err
     assert not any((s.run_dir / STOP_FILE).exists() for s in specs)
+
+
+def test_stop_after_takes_durations_and_refuses_the_rest(bench, tmp_path):
+    from benchsuite.stopping import parse_duration
+
+    assert [parse_duration(t) for t in ("2h30m", "90m", "45s", "1.5h", "10m5s", "3600")] == [
+        9000, 5400, 45, 5400, 605, 3600
+    ]
+    for bad in ("0", "-5m", "2h30", "soon", "", "m"):
+        assert parse_duration(bad) is None
+        result = bench("run", "--algo", "td3", "--env", "Pendulum-v1", "--out",
+                       str(tmp_path), "--stop-after", bad)
+        assert result.code == 2, bad
+        assert "--stop-after expects a positive duration" in result.err
+    assert not any(tmp_path.iterdir())  # nothing written

@@ -84,3 +84,16 @@ def test_bench_stop_on_a_ray_grid_stops_the_run_and_the_tasks_not_started(tmp_pa
         ("interrupted", 0)
     ] * 2
     assert not any((s.run_dir / "stop.request").exists() for s in specs)
+
+
+def test_stop_after_on_ray_submits_nothing_past_the_deadline(tmp_path, monkeypatch):
+    """A deadline already past when the grid starts: no run is handed to Ray, all are
+    reported not started (the stop with runs in flight is tested on the local executor)."""
+    fields = dict(out=str(tmp_path), algo=["td3"], env=["Pendulum-v1"], seeds=2, steps=300)
+    specs = expand(build_experiment({}, fields))
+    fake = FakeRay()
+    monkeypatch.setattr(ray_executor, "_import_ray", lambda: fake)
+    executor = RayExecutor(address="fake", stop_after_s=0.0)  # due at once
+    outcome = executor.run(specs)
+    assert executor.deadline_reached and fake.submitted == 0
+    assert outcome.not_started == specs and not outcome.summaries

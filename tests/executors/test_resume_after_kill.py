@@ -223,3 +223,37 @@ def test_bench_stop_from_another_shell_checkpoints_and_winds_the_grid_down(tmp_p
     assert rerun.returncode == 0, rerun.stdout + rerun.stderr
     assert "2 runs: 2 to run (1 resuming)" in rerun.stdout
     assert [m["step"] for m in _evals(out)] == list(range(200, 1601, 200))
+
+
+def test_stop_after_checkpoints_the_grid_at_its_deadline_and_resumes(tmp_path):
+    """`--stop-after 20s` on a grid of 2 runs, 1 worker: the run cannot pass step 400 before a
+    stop request reaches it (it waits there), so whenever the deadline falls, the run stops at
+    a chunk end at or before 400 with a checkpoint there (typically 400, reached in a few
+    seconds; on a starved machine earlier), the second run never starts, and the same command
+    resumes both to the end, evaluation for evaluation as planned."""
+    out = tmp_path / "r"
+    at = ARGS.index("--seeds")
+    two_seeds = [*ARGS[:at], "--seeds", "2", *ARGS[at + 2 :]]
+    grid = [*BENCH, "run", "--algo", "td3", *two_seeds, "--out", str(out)]
+    proc = subprocess.run(
+        [*grid, "--stop-after", "20s"],
+        capture_output=True,
+        text=True,
+        env=_at_step_env(tmp_path, pause=400),
+        timeout=300,
+    )
+    assert proc.returncode == 130, proc.stdout + proc.stderr
+    assert "--stop-after: the grid was stopped after 20s" in proc.stdout
+    assert "1 interrupted, 1 not started" in proc.stdout
+    summary = json.loads((_run_dir(out) / "summary.json").read_text())
+    assert summary["status"] == "interrupted" and summary["steps_done"] in (0, 200, 400)
+    if summary["steps_done"]:  # at step 0 there is nothing to keep
+        manifest = json.loads((_run_dir(out) / "checkpoint" / "manifest.json").read_text())
+        assert manifest["step"] == summary["steps_done"]
+    assert not run_dir(out, "Pendulum-v1", "td3", seed=1).exists()
+
+    rerun = subprocess.run(grid, capture_output=True, text=True, timeout=300)
+    assert rerun.returncode == 0, rerun.stdout + rerun.stderr
+    for seed in (0, 1):
+        evals = read_jsonl(run_dir(out, "Pendulum-v1", "td3", seed=seed) / "metrics.jsonl")
+        assert [m["step"] for m in evals] == list(range(200, 1601, 200))
