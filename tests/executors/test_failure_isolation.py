@@ -7,6 +7,7 @@ import json
 import pytest
 
 from tests.conftest import TD3_PENDULUM, TINY, run_dir
+from tests.support.step_hooks import at_step_env
 
 pytestmark = pytest.mark.slow
 
@@ -36,19 +37,17 @@ def test_nan_run_fails_alone_and_is_classified(bench, tmp_path):
     assert retried.code == 1 and "nonfinite" in retried.err
 
 
-def test_timeout_is_recorded(bench, tmp_path):
-    result = bench(
-        "run",
-        *TD3_PENDULUM,
-        "--out",
-        str(tmp_path),
-        "--steps",
-        "100000",
-        "--run-timeout",
-        "3",
-    )
-    assert result.code == 1
-    summary = json.loads((run_dir(tmp_path, "Pendulum-v1", "td3") / "summary.json").read_text())
+def test_timeout_is_recorded(bench, tmp_path, monkeypatch):
+    """The run is held at step 200 (a test hook: it waits there for a stop request that never
+    comes), so it cannot end before `--run-timeout` fires however fast the machine is, and a
+    slow start only means the kill comes before step 200: either way it is recorded as timed out.
+    (It once ran 100k steps and hoped they outlasted 3 s.)"""
+    for key, value in at_step_env(tmp_path, pause=200).items():
+        monkeypatch.setenv(key, value)  # the spawned run process inherits it
+    out = tmp_path / "out"
+    result = bench("run", *TD3_PENDULUM, "--out", str(out), *TINY, "--run-timeout", "3")
+    assert result.code == 1, result.out + result.err
+    summary = json.loads((run_dir(out, "Pendulum-v1", "td3") / "summary.json").read_text())
     assert summary["status"] == "failed" and summary["failure"]["kind"] == "timeout"
 
 
