@@ -145,11 +145,15 @@ def bootstrap_ci(
 ) -> Estimate:
     """Stratified-bootstrap percentile CI for IQM or aggregate mean.
 
-    scores: (num_runs x num_tasks) with num_runs >= 1. Deterministic for a given seed.
+    scores: (num_runs x num_tasks) with num_runs >= 1. Deterministic for a given seed. With
+    one run per task a bootstrap over runs has nothing to resample: the interval is NaN (no
+    interval), never the zero-width one the resampling would return.
     """
     if scores.ndim != 2 or scores.size == 0:
         raise ValueError(f"scores must be a non-empty (runs x tasks) matrix, got {scores.shape}")
     point_fn: Callable[[np.ndarray], float] = iqm if statistic == "iqm" else aggregate_mean
+    if scores.shape[0] < 2:
+        return Estimate(point_fn(scores), math.nan, math.nan)
     batch_fn = _iqm_batch if statistic == "iqm" else _mean_batch
     rng = np.random.default_rng(seed)
     parts = [batch_fn(_resample(scores, n, rng)) for n in _chunks(reps, scores.size)]
@@ -167,10 +171,13 @@ def improvement_ci(
 
     scores_x: (num_runs_x x num_tasks); scores_y: (num_runs_y x num_tasks), same tasks in
     the same column order. X and Y are resampled independently (as rliable's
-    StratifiedIndependentBootstrap does).
+    StratifiedIndependentBootstrap does). With one run per task on both sides there is
+    nothing to resample: the interval is NaN.
     """
     if scores_x.shape[1] != scores_y.shape[1]:
         raise ValueError(f"task counts differ: {scores_x.shape} vs {scores_y.shape}")
+    if scores_x.shape[0] < 2 and scores_y.shape[0] < 2:
+        return Estimate(probability_of_improvement(scores_x, scores_y), math.nan, math.nan)
     rng = np.random.default_rng(seed)
     per_rep = scores_x.shape[0] * scores_y.shape[0] * scores_x.shape[1]
     parts = [

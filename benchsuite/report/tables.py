@@ -15,6 +15,7 @@ researcher's ``pandas.read_csv`` gets numbers, not text such as ``0.70 [0.40, 1.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
@@ -247,6 +248,8 @@ def _ranges(data: Dataset, tasks: Sequence[str]) -> list[tuple[float, float]]:
 
 
 def _ci_text(est: Estimate) -> str:
+    if math.isnan(est.low):  # one run per task: nothing to resample (stats.bootstrap_ci)
+        return f"{est.point:.3f} [no CI: 1 run]"
     return f"{est.point:.3f} [{est.low:.3f}, {est.high:.3f}]"
 
 
@@ -330,7 +333,8 @@ def _aggregate_notes(
         "tasks of per-task means (rliable). 95% CIs: stratified bootstrap over runs "
         f"within each task, percentile method, {reps} replications.",
         "Runs per task: each algorithm's scores are truncated to its smallest seed count "
-        "over the tasks (first seeds kept), as rliable requires equal counts.",
+        "over the tasks (first seeds kept), as rliable requires equal counts. With 1 run "
+        "per task there is no interval (a bootstrap of one run has nothing to resample).",
         f"Tasks used ({len(tasks)}): {', '.join(tasks)}.",
     ]
     left_out = [t for t in data.tasks if t not in tasks]
@@ -356,6 +360,7 @@ def improvement_table(
     header = ["A", "B", "P(A > B) [95% CI]", "Tasks"]
     columns = ["algorithm_a", "algorithm_b", "p_improvement", "ci_low", "ci_high", "tasks"]
     table = Table("improvement", "Probability of improvement", header, columns=columns)
+    single: set[str] = set()  # methods with 1 run per task in some pair
     for a, b in pairs:
         record: dict[str, Scalar] = {"algorithm_a": a, "algorithm_b": b}
         tasks = common_tasks(data, [a, b])
@@ -363,9 +368,9 @@ def improvement_table(
             table.rows.append(Row("", [Cell(a), Cell(b), Cell(DASH), Cell("0")]))
             table.records.append({**record, "tasks": 0})
             continue
-        est = improvement_ci(
-            score_matrix(data, a, tasks), score_matrix(data, b, tasks), reps=reps, seed=seed
-        )
+        scores_a, scores_b = score_matrix(data, a, tasks), score_matrix(data, b, tasks)
+        single |= {m for m, x in ((a, scores_a), (b, scores_b)) if x.shape[0] < 2}
+        est = improvement_ci(scores_a, scores_b, reps=reps, seed=seed)
         table.rows.append(
             Row("", [Cell(a), Cell(b), Cell(_ci_text(est), est.point), Cell(str(len(tasks)))])
         )
@@ -377,6 +382,12 @@ def improvement_table(
         "(rliable's probability of improvement). 0.5 = no difference.",
         f"95% CIs: stratified bootstrap, A and B resampled independently, {reps} replications.",
     ]
+    if single:
+        table.notes.append(
+            f"1 run per task ({', '.join(sorted(single))}): such a run adds no spread of its "
+            "own, so an interval against it reflects only the other algorithm's seeds (none "
+            "when both have 1 run)."
+        )
     return table
 
 

@@ -133,9 +133,12 @@ def test_aggregate_and_improvement(module_results: Path, tmp_path: Path) -> None
     agg = _frame(tmp_path / "aggregate.csv").set_index("algorithm")
     assert set(agg.index) == {"aeap", "td3"}
     assert agg.loc["aeap", "tasks"] == 3  # the bandit has no td3 run: left out
-    aeap = agg.loc["aeap"]
-    assert 0.0 <= aeap["iqm_ci_low"] <= aeap["iqm"] <= aeap["iqm_ci_high"] <= 1.0
-    assert 0.0 <= aeap["mean_ci_low"] <= aeap["mean"] <= aeap["mean_ci_high"] <= 1.0
+    aeap, td3 = agg.loc["aeap"], agg.loc["td3"]
+    assert 0.0 <= td3["iqm_ci_low"] <= td3["iqm"] <= td3["iqm_ci_high"] <= 1.0
+    assert 0.0 <= td3["mean_ci_low"] <= td3["mean"] <= td3["mean_ci_high"] <= 1.0
+    # aeap has one done FetchPush run, so 1 run per task everywhere: no interval to give.
+    assert aeap["runs_per_task"] == 1 and np.isnan(aeap["iqm_ci_low"])
+    assert 0.0 <= aeap["iqm"] <= 1.0 and np.isnan(aeap["mean_ci_high"])
     assert aeap["iqm_rank_mark"] == "best" and agg.loc["td3", "iqm_rank_mark"] == "second"
     poi = _frame(tmp_path / "improvement.csv")
     assert list(zip(poi["algorithm_a"], poi["algorithm_b"], strict=True)) == [("aeap", "td3")]
@@ -167,6 +170,26 @@ def test_an_algorithm_with_no_finished_run_leaves_the_aggregate_to_the_others(
     agg = _frame(tmp_path / "out-done" / "aggregate.csv").set_index("algorithm")
     assert status == 0 and set(agg.index) == {"aeap", "td3", "simba"}
     assert set(agg["tasks"]) == {2}  # simba has no FetchPush run: the two Hopper tasks
+
+
+def test_one_finished_run_gets_no_interval(tmp_path: Path) -> None:
+    """Mid-study: simba has one finished run per task. Its aggregate row has no interval (a
+    bootstrap of one run would print a zero-width one), the CSV leaves the bounds empty, and
+    the improvement table says what an interval against a single run means."""
+    from tests.report.conftest import standard_specs, write_results
+
+    one = [SyntheticRun("simba", env, 0, level=3200.0) for env in ("Hopper-v5", "Hopper-v4")]
+    status, text = _run(write_results(tmp_path / "results", standard_specs() + one),
+                        tmp_path / "out", fmt="csv", figures=False)
+    assert status == 0
+    agg = _frame(tmp_path / "out" / "aggregate.csv").set_index("algorithm")
+    assert agg.loc["simba", "runs_per_task"] == 1
+    assert np.isnan(agg.loc["simba", "iqm_ci_low"]) and np.isnan(agg.loc["simba", "mean_ci_high"])
+    assert not agg.drop(index="simba")[["iqm_ci_low", "iqm_ci_high"]].isna().any().any()
+    notes = (tmp_path / "out" / "notes.txt").read_text()
+    assert "1 run per task (aeap, simba): such a run adds no spread of its own" in notes
+    status, text = _run(tmp_path / "results", tmp_path / "md", fmt="md", figures=False)
+    assert status == 0 and "[no CI: 1 run]" in text
 
 
 def test_chosen_pairs_and_unknown_pair(module_results: Path, tmp_path: Path) -> None:

@@ -150,3 +150,20 @@ def test_t_interval_hand_checked() -> None:
     assert stats.t_interval(np.array([5.0])) is None
     two = stats.t_interval(np.array([1.0, 3.0]))
     assert two is not None and two.high - two.low == pytest.approx(2 * 12.706204736 * 1.0)
+
+
+def test_one_run_per_task_gives_no_interval_not_a_zero_width_one() -> None:
+    """An algorithm with one finished run (SimBa early in the study): the bootstrap over runs
+    would return [x, x], a certainty nobody has; the interval is NaN and the table says so."""
+    from benchsuite.report.tables import _ci_text
+
+    one = np.array([[0.56]])
+    for statistic in ("iqm", "mean"):
+        est = stats.bootstrap_ci(one, statistic, reps=50)
+        assert est.point == pytest.approx(0.56) and np.isnan(est.low) and np.isnan(est.high)
+        assert _ci_text(est) == "0.560 [no CI: 1 run]"
+    poi = stats.improvement_ci(np.array([[0.7]]), np.array([[0.2]]), reps=50)
+    assert poi.point == 1.0 and np.isnan(poi.low)
+    # One run against three still varies with the three: an interval.
+    mixed = stats.improvement_ci(np.array([[0.7]]), np.array([[0.2], [0.9], [0.5]]), reps=200)
+    assert mixed.low < mixed.high
