@@ -211,13 +211,14 @@ def wallclock_figure(data: Dataset, clock: Clock = "wall") -> Figure:
     fig, axes = _subplots(len(data.tasks), f"Final score vs training {_clock_name(clock)}")
     conditions = timing_conditions(data)
     for ax, task in zip(axes, data.tasks, strict=True):
-        unfair = []
+        unfair, times = [], []
         for method in data.methods:
             done = data.done_runs(task, method)
             xy = np.array([(train_time(r, clock), data.final(r)) for r in done]).reshape(-1, 2)
             xy = xy[np.isfinite(xy).all(axis=1)]
             if not xy.size:
                 continue
+            times += list(xy[:, 0])
             color = _color(data, method)
             ax.scatter(xy[:, 0], xy[:, 1], s=10, color=color, alpha=0.4)
             cond = conditions.get((task, method))
@@ -237,13 +238,28 @@ def wallclock_figure(data: Dataset, clock: Clock = "wall") -> Figure:
                 fontsize="x-small",
                 va="bottom",
             )
+        log = _spans_decades(times)
+        if log:
+            ax.set_xscale("log")
         ax.set(
             title=task,
-            xlabel=f"training time [{CLOCK_UNIT[clock]}]",
+            xlabel=f"training time [{CLOCK_UNIT[clock]}{', log scale' if log else ''}]",
             ylabel=f"final {_ylabel(data, task)}",
         )
     _legend(fig, axes)
     return fig
+
+
+LOG_TIME_SPAN = 10.0
+"""Training times on one task spanning more than this factor get a log axis."""
+
+
+def _spans_decades(times: Sequence[float]) -> bool:
+    """Whether the positive ``times`` span more than :data:`LOG_TIME_SPAN`: on a linear axis
+    the dearest algorithm (SimBa's 3 CPU-hours against AEAP's 7 CPU-minutes on Hopper) would
+    squeeze every other one into its first tenth."""
+    positive = [t for t in times if t > 0]
+    return bool(positive) and max(positive) > LOG_TIME_SPAN * min(positive)
 
 
 def wallclock_scatter(data: Dataset, out_dir: Path, clock: Clock = "wall") -> FigureFile:

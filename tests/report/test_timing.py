@@ -162,3 +162,21 @@ def test_wallclock_figure_is_drawn_with_a_mark(tmp_path: Path) -> None:
     root = _grid(tmp_path / "r", {"td3": {"cpu_share_mean": 0.5}, "aeap": FAIR})
     assert report_command(root, fmt="md", out=tmp_path / "o", reps=50, clock="cpu") == 0
     assert (tmp_path / "o" / "figures" / "return_vs_wallclock.png").stat().st_size > 0
+
+
+def test_wallclock_figure_turns_log_when_costs_span_a_decade(tmp_path: Path) -> None:
+    """SimBa's 3 CPU-hours beside AEAP's 7 CPU-minutes: on a linear axis every other
+    algorithm would sit in the first tenth. Beyond a 10x span the axis is logarithmic (and
+    labelled so); within it, linear."""
+    root = _grid(tmp_path / "r", {"td3": FAIR, "aeap": FAIR, "sac": FAIR})
+    data = build_dataset(load_results(root).runs, FinalRule())
+    (ax,) = wallclock_figure(data, clock="cpu").axes
+    assert ax.get_xscale() == "linear" and ax.get_xlabel() == "training time [CPU-s]"
+    runs = data.done_runs("Hopper-v5", "sac")
+    cheapest = min(train_time(r, "cpu") for m in data.methods
+                   for r in data.done_runs("Hopper-v5", m))
+    for spec in (SyntheticRun("sac", "Hopper-v5", s) for s in range(len(runs))):
+        _set_conditions(root, spec, time_train_cpu_s=30 * cheapest)
+    data = build_dataset(load_results(root).runs, FinalRule())
+    (ax,) = wallclock_figure(data, clock="cpu").axes
+    assert ax.get_xscale() == "log" and ax.get_xlabel() == "training time [CPU-s, log scale]"
