@@ -41,6 +41,12 @@ def _rows(frame: pd.DataFrame, task: str) -> pd.DataFrame:
     return frame[frame.task == task].set_index("algorithm")
 
 
+def _mean_std(mean: float, std: float, n: float) -> str:
+    """``mean ± std`` (population std over seeds); one run's value alone: its std of 0 would
+    read as no spread."""
+    return f"{mean:,.0f} (1 run)" if int(n) == 1 else f"{mean:,.0f} ± {std:,.0f}"
+
+
 def scores_table(csv: Path, task: str) -> str:
     """Final score per algorithm, best mean first, with the paper's value where it has one."""
     ours = _rows(pd.read_csv(csv / "table2.csv"), task).dropna(subset=["mean"])
@@ -52,7 +58,7 @@ def scores_table(csv: Path, task: str) -> str:
         p = paper.loc[algo] if algo in paper.index else None
         cited = p is not None and not np.isnan(p.paper_mean)
         theirs = f"{p.paper_mean:,.0f} ± {p.paper_std:,.0f}" if cited else "(not in Table 2)"
-        lines.append(f"| {algo} | {int(r.n)} | {r['mean']:,.0f} ± {r['std']:,.0f} | {ci} "
+        lines.append(f"| {algo} | {int(r.n)} | {_mean_std(r['mean'], r['std'], r.n)} | {ci} "
                      f"| {theirs} |")
     return "\n".join(lines) + "\n"
 
@@ -65,9 +71,9 @@ def cpu_table(csv: Path, task: str) -> str:
     lines = [f"| {task}, 50k steps | CPU-s per run | / td3 | active members at the end |",
              "|---|---|---|---|"]
     for algo, r in eff.sort_values("train_time_cpu_s_mean").iterrows():
-        lines.append(f"| {algo} (n={int(r.runs_done)}) | {r.train_time_cpu_s_mean:,.0f} ± "
-                     f"{r.train_time_cpu_s_std:,.0f} | {r.train_time_cpu_s_mean / td3:.2f} "
-                     f"| {r.final_active_actors_mean:.3g} |")
+        spread = _mean_std(r.train_time_cpu_s_mean, r.train_time_cpu_s_std, r.runs_done)
+        lines.append(f"| {algo} (n={int(r.runs_done)}) | {spread} "
+                     f"| {r.train_time_cpu_s_mean / td3:.2f} | {r.final_active_actors_mean:.3g} |")
     return "\n".join(lines) + "\n"
 
 

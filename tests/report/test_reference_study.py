@@ -161,6 +161,9 @@ def _doc_tables(kind: str, budget: str = "50k") -> dict[tuple[str, str], list[st
 
 
 def _mean_std(values: list[float]) -> str:
+    """``mean ± std``; a single run's value alone (its std of 0 would read as no spread)."""
+    if len(values) == 1:
+        return f"{values[0]:,.0f} (1 run)"
     return f"{np.mean(values):,.0f} ± {np.std(values):,.0f}"
 
 
