@@ -7,6 +7,7 @@ from pathlib import Path
 
 from benchsuite.errors import UserError
 from benchsuite.results import RunSpec, RunState, ended_state, read_config, read_summary
+from benchsuite.stopping import STOP_FILE
 
 
 @dataclass(frozen=True)
@@ -20,7 +21,9 @@ def state_of(spec: RunSpec) -> RunState:
     """The state of ``spec``'s folder; UserError if it holds another run or a malformed file
     (a ResultsFileError naming it: resuming over it could lose a finished run's data)."""
     run_dir: Path = spec.run_dir
-    if not run_dir.exists() or not any(run_dir.iterdir()):
+    # A folder holding only a stop request is a run that never started (a Ray task still
+    # queued when its grid was stopped: stopping.request_stop makes the folder).
+    if not run_dir.exists() or not any(p.name != STOP_FILE for p in run_dir.iterdir()):
         return RunState.NEW
     config = read_config(run_dir)
     if config is None or config.get("run_id") != spec.run_id:

@@ -71,3 +71,16 @@ def test_stop_after_takes_durations_and_refuses_the_rest(bench, tmp_path):
         assert result.code == 2, bad
         assert "--stop-after expects a positive duration" in result.err
     assert not any(tmp_path.iterdir())  # nothing written
+
+
+def test_a_folder_holding_only_a_stop_request_is_a_new_run(bench, tmp_path):
+    """A Ray task still queued when its grid was stopped leaves a folder with nothing but
+    its stop request (the request is written before the run makes its folder): the next
+    `bench run` must run it, not refuse a folder "holding files without config.yaml"."""
+    from benchsuite.stopping import request_stop
+    from tests.conftest import TD3_PENDULUM, TINY, run_dir
+
+    request_stop(run_dir(tmp_path, "Pendulum-v1", "td3"))
+    result = bench("run", *TD3_PENDULUM, "--out", str(tmp_path), *TINY, "--dry-run")
+    assert result.code == 0, result.err
+    assert "new" in result.out and "already holds" not in result.err
