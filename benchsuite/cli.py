@@ -343,7 +343,8 @@ def status(
                 table.add_row(p.label, RunState.QUEUED.value, bar, steps, left)
     console.print(table)
     console.print(", ".join(f"{n} {state}" for state, n in counts(states).items()))
-    _print_resume_calls(states)
+    held = {d.resolve() for q in queues for d in q.dirs}  # a live grid will resume these
+    _print_resume_calls([s for s in states if s.run_dir.resolve() not in held])
     for queue in queues:
         grid = eta.grid_progress(queue.progress, queue.workers)
         several = sum(q.folder == queue.folder for q in queues) > 1
@@ -354,7 +355,8 @@ def status(
 
 def _print_resume_calls(states: list) -> None:
     """The recorded ``bench run`` calls that resume the interrupted runs and retry the failed
-    ones (:mod:`benchsuite.commands`), one line per call."""
+    ones of ``states`` (:mod:`benchsuite.commands`), one line per call. The caller leaves out
+    the runs a live ``bench run`` has queued: it will resume them itself."""
     from benchsuite.commands import resume_calls
     from benchsuite.results import RunState
 

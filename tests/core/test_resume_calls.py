@@ -60,3 +60,24 @@ def test_an_unreadable_log_line_says_nothing(tmp_path):
     with open(folder / COMMANDS_FILE, "a") as fh:
         fh.write('{"argv": "not a list of ids"}\n["a list"]\n')
     assert list(last_calls(folder)) == [spec.run_id]
+
+
+def test_a_run_a_live_grid_has_queued_gets_no_resume_line(bench, tmp_path):
+    """An interrupted run that a live `bench run` (this process, by its queue file) will
+    resume itself: no line telling the user to resume it."""
+    from benchsuite import eta
+
+    out = tmp_path / "results"
+    held, free = _spec(out, "td3", 0), _spec(out, "td3", 1)
+    record_call([held, free], ["run", "--algo", "td3", "--seeds", "2"], tmp_path)
+    _end(held, RunState.INTERRUPTED)
+    _end(free, RunState.INTERRUPTED)
+    queues = eta.write_queue([held], workers=1, since=0.0)
+    try:
+        result = bench("status", str(out))
+    finally:
+        for path in queues:
+            path.unlink()
+    lines = [line for line in result.out.splitlines() if line.startswith("to ")]
+    assert lines == [f"to resume 1 interrupted run(s): cd {tmp_path} && bench run --algo td3 "
+                     "--seeds 2"]
