@@ -3,6 +3,7 @@ summary, the retry rule, grid outcomes."""
 
 from __future__ import annotations
 
+import time
 from collections import defaultdict
 from dataclasses import dataclass, field
 
@@ -84,6 +85,17 @@ def stopped_from_outside(summary: RunSummary, stopping: int) -> bool:
     better). The executor then starts no new run, so a stopped grid winds down instead of
     filling the freed slot; the runs still going finish as usual."""
     return summary.status is RunState.INTERRUPTED and not stopping
+
+
+def deadline_of(stop_after_s: float | None) -> float | None:
+    """The monotonic time a grid started now must stop at (``--stop-after``; None: never)."""
+    return None if stop_after_s is None else time.monotonic() + stop_after_s
+
+
+def deadline_passed(deadline: float | None, stopping: int) -> bool:
+    """Whether a grid not already stopping has reached its ``--stop-after`` deadline: the
+    executor then stops it as a first Ctrl-C does."""
+    return deadline is not None and not stopping and time.monotonic() >= deadline
 
 
 def should_retry(summary: RunSummary, attempt: int, max_retries: int, stopping: int) -> bool:

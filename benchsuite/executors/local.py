@@ -25,6 +25,8 @@ from typing import Any
 from benchsuite import affinity
 from benchsuite.executors.base import (
     GridOutcome,
+    deadline_of,
+    deadline_passed,
     fair_order,
     final_summary,
     record_dead_run,
@@ -101,13 +103,6 @@ class LocalExecutor:
             elif item.proc.is_alive():
                 item.proc.kill()
 
-    def _stop_at_deadline(self, deadline: float | None) -> None:
-        """Past ``deadline`` (monotonic s): every running run checkpoints and stops, no new
-        run starts (the first Ctrl-C's stop, once)."""
-        if deadline is None or self.stopping or time.monotonic() < deadline:
-            return
-        self.deadline_reached = True
-        self._on_signal(signal.SIGTERM, None)
 
     def run(self, specs: list[RunSpec], on_tick: Callable[[], None] = lambda: None) -> GridOutcome:
         previous = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -124,9 +119,11 @@ class LocalExecutor:
         cores = affinity.core_sets(workers, threads) if self.pin else []
         queue = [(spec, 0) for spec in (fair_order(specs) if self.fair else specs)]
         outcome = GridOutcome()
-        deadline = None if self.stop_after_s is None else time.monotonic() + self.stop_after_s
+        deadline = deadline_of(self.stop_after_s)
         while queue or self._running:
-            self._stop_at_deadline(deadline)
+            if deadline_passed(deadline, self.stopping):
+                self.deadline_reached = True
+                self._on_signal(signal.SIGTERM, None)
             while queue and len(self._running) < workers and not (self.stopping or self.halted):
                 spec, attempt = queue.pop(0)
                 slot = min(set(range(workers)) - {r.slot for r in self._running.values()})

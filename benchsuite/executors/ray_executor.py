@@ -15,7 +15,6 @@ co-runners on its node.
 from __future__ import annotations
 
 import signal
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -23,6 +22,8 @@ from typing import Any
 from benchsuite.errors import UserError
 from benchsuite.executors.base import (
     GridOutcome,
+    deadline_of,
+    deadline_passed,
     fair_order,
     final_summary,
     record_dead_run,
@@ -80,10 +81,10 @@ class RayExecutor:
         pending: dict[Any, tuple[RunSpec, int]] = {}
         outcome = GridOutcome()
         previous = signal.signal(signal.SIGINT, lambda *_: self._on_signal(ray, pending))
-        deadline = None if self.stop_after_s is None else time.monotonic() + self.stop_after_s
+        deadline = deadline_of(self.stop_after_s)
         try:
             while pending or queue:
-                if deadline is not None and not self.stopping and time.monotonic() >= deadline:
+                if deadline_passed(deadline, self.stopping):
                     self.deadline_reached = True
                     self._on_signal(ray, pending)
                 while queue and len(pending) < limit and not (self.stopping or self.halted):
