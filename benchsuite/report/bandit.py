@@ -34,7 +34,7 @@ import numpy as np
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import Run
 from benchsuite.report.stats import Estimate, wilson_interval
-from benchsuite.report.tables import DASH, Cell, Row, Scalar, Table, fmt_number
+from benchsuite.report.tables import DASH, Cell, Row, Scalar, Table, fmt_number, spread_text
 from benchsuite.results import RunState
 
 LOCAL_OPTIMUM_VALUE = 0.5
@@ -103,13 +103,6 @@ def _share_text(runs: Sequence[Run]) -> tuple[str, str]:
 
 def _finite(values: Sequence[float]) -> np.ndarray:
     return np.array([v for v in values if np.isfinite(v)], dtype=float)
-
-
-def _mean_std_text(values: Sequence[float], digits: int = 2) -> str:
-    finite = _finite(values)
-    if not finite.size:
-        return DASH
-    return f"{finite.mean():.{digits}f} ± {finite.std():.{digits}f}"
 
 
 MEAN_STD = ("mean", "std")
@@ -193,9 +186,9 @@ def bandit_table(data: Dataset) -> Table:
                 Cell("/".join(str(a) for a in actors)),
                 Cell(share, est.point),
                 Cell(ci),
-                Cell(_mean_std_text(initial)),
-                Cell(_mean_std_text(final)),
-                Cell(_mean_std_text(coverage, digits=1)),
+                Cell(spread_text(initial, ".2f")),
+                Cell(spread_text(final, ".2f")),
+                Cell(spread_text(coverage, ".1f")),
                 Cell(fmt_number(float(np.nanmean(returns)))),
             ]
             table.rows.append(Row(data.family(task), cells))

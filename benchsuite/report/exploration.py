@@ -25,7 +25,7 @@ import numpy as np
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import DISTINCT_STATES, NEW_STATES, PCA_RATIOS, Run
 from benchsuite.report.stats import final_score
-from benchsuite.report.tables import DASH, Cell, Row, Scalar, Table, _finite_mean_std
+from benchsuite.report.tables import DASH, Cell, Row, Scalar, Table, _finite_mean_std, spread_text
 from benchsuite.results import Metric, RunState
 
 MAX_COMPONENTS = 5
@@ -83,10 +83,6 @@ def exploration_cells(data: Dataset) -> list[tuple[str, str, list[Run]]]:
     return cells
 
 
-def _text(mean: float, std: float, digits: int) -> str:
-    return DASH if not np.isfinite(mean) else f"{mean:,.{digits}f} ± {std:,.{digits}f}"
-
-
 def exploration_tables(data: Dataset) -> list[Table]:
     """``[exploration]`` when some done run recorded exploration measures, else ``[]``."""
     cells = exploration_cells(data)
@@ -99,18 +95,21 @@ def exploration_tables(data: Dataset) -> list[Table]:
     for task, method, runs in cells:
         steps = {int(step) for step in _at_end(runs, Metric.STEP)}
         step = min(steps)
-        distinct = _finite_mean_std(_at_end(runs, DISTINCT_STATES))
-        new = _finite_mean_std(_at_end(runs, NEW_STATES))
         last = [r.metrics.last_list(PCA_RATIOS) for r in runs]
-        pc1 = _finite_mean_std([float(v[0]) if v else float("nan") for v in last])
-        even = _finite_mean_std([evenness(v) if v else float("nan") for v in last])
+        measured = (  # (values over the runs, display format): the four measure columns
+            (_at_end(runs, DISTINCT_STATES), ",.0f"),
+            (_at_end(runs, NEW_STATES), ",.0f"),
+            ([float(v[0]) if v else float("nan") for v in last], ".2f"),
+            ([evenness(v) if v else float("nan") for v in last], ".2f"),
+        )
+        distinct, new, pc1, even = (_finite_mean_std(values) for values, _ in measured)
         ratios = mean_ratios(runs)
         shown = DASH if ratios is None else ", ".join(f"{x:.2f}" for x in ratios)
         step_text = f"{step:,}" if len(steps) == 1 else f"{step:,} (runs end later)"
         row = [Cell(task), Cell(method), Cell(str(len(runs)), float(len(runs))),
-               Cell(step_text, float(step)), Cell(_text(*distinct, 0), distinct[0]),
-               Cell(_text(*new, 0), new[0]), Cell(_text(*pc1, 2), pc1[0]),
-               Cell(_text(*even, 2), even[0]), Cell(shown)]
+               Cell(step_text, float(step)), *(Cell(spread_text(values, fmt), stat[0])
+                 for (values, fmt), stat in zip(measured, (distinct, new, pc1, even), strict=True)),
+               Cell(shown)]
         table.rows.append(Row(data.family(task), row))
         record: dict[str, Scalar] = {"family": data.family(task), "task": task,
                                      "algorithm": method, "runs": len(runs), "step": step}

@@ -16,7 +16,7 @@ import yaml
 
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.stats import mean_std
-from benchsuite.report.tables import DASH, Cell, Row, Table, decimals, fmt_number
+from benchsuite.report.tables import DASH, Cell, Row, Table, decimals, fmt_number, spread_text
 
 PAPER_TABLE = Path(__file__).parent / "data" / "aeap_paper_table2.yaml"
 
@@ -109,12 +109,8 @@ def paper_comparison_table(data: Dataset, paper: PaperTable | None = None) -> Ta
             scores = data.done_scores(task, method)
             mean, std = mean_std(scores)
             if scores.size:
-                digits = decimals(mean, goal)
-                ours = Cell(
-                    f"{fmt_number(mean, goal)} ± {fmt_number(std, digits=digits)} "
-                    f"(n={scores.size})",
-                    value=mean,
-                )
+                shown = spread_text(scores, f".{decimals(mean, goal)}f")
+                ours = Cell(f"{shown} (n={scores.size})", value=mean)
             else:
                 ours = Cell(f"{DASH} (n=0)")
             budgets = sorted({r.steps_budget for r in runs})

@@ -27,7 +27,7 @@ import numpy as np
 
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import PruneEvent, Run
-from benchsuite.report.tables import DASH, Cell, Row, Scalar, Table
+from benchsuite.report.tables import Cell, Row, Scalar, Table, spread_text
 
 RULES: tuple[str, ...] = ("performance", "redundancy")
 """The shared pruning component's rules (``benchsuite.ensemble.pruning.Rule``), in display
@@ -90,7 +90,7 @@ def prune_table(data: Dataset) -> Table:
         first = np.array(cell.first_steps(), dtype=float)
         first_mean = float(first.mean()) if first.size else float("nan")
         first_std = float(first.std()) if first.size else float("nan")
-        shown_first = f"{first_mean:,.0f} ± {first_std:,.0f}" if first.size else DASH
+        shown_first = spread_text(first, ",.0f")
         numbers = [len(cell.runs), first.size, *(counts[r] for r in rules), counts.total()]
         row = [Cell(cell.task), Cell(cell.method), *(Cell(str(n), float(n)) for n in numbers)]
         row.append(Cell(shown_first, first_mean if first.size else None))

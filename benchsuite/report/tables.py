@@ -110,6 +110,17 @@ def fmt_number(x: float, goal: bool = False, digits: int | None = None) -> str:
     return f"{x:.{decimals(x, goal) if digits is None else digits}f}"
 
 
+def spread_text(values: Sequence[float], fmt: str) -> str:
+    """``mean ± std`` (population std) of the finite ``values``, each formatted with ``fmt``
+    (e.g. ``".1f"``, ``",.0f"``); a single value alone, because the std of one run is 0 by
+    definition, not a measured spread; DASH when none is finite."""
+    finite = np.array([v for v in values if np.isfinite(v)], dtype=float)
+    if not finite.size:
+        return DASH
+    mean = format(float(finite.mean()), fmt)
+    return mean if finite.size == 1 else f"{mean} ± {format(float(finite.std()), fmt)}"
+
+
 def _not_done_note(runs: list[Run]) -> str:
     """E.g. "1 of 5 failed", "2 of 5 unfinished", "1 failed + 1 unfinished of 5"; or ""."""
     failed = sum(r.state is RunState.FAILED for r in runs)
@@ -131,11 +142,9 @@ def _score_cell(data: Dataset, task: str, method: str) -> Cell:
     extra = f"; {note}" if note else ""
     if scores.size == 0:
         return Cell(f"{DASH} (n=0{extra})")
-    mean, std = mean_std(scores)
-    goal = data.is_goal(task)
-    digits = decimals(mean, goal)
-    text = f"{fmt_number(mean, goal)} ± {fmt_number(std, digits=digits)} (n={scores.size}{extra})"
-    return Cell(text, value=mean)
+    mean = float(scores.mean())
+    digits = decimals(mean, data.is_goal(task))
+    return Cell(f"{spread_text(scores, f'.{digits}f')} (n={scores.size}{extra})", value=mean)
 
 
 TABLE2_COLUMNS = [
@@ -202,9 +211,9 @@ def table2(data: Dataset) -> Table:
         ]
     table.notes = [
         data.rule.describe(),
-        "Cells: mean ± std (population, ddof=0) over seeds of runs with status done; "
-        "n = seeds counted. Failed or unfinished runs are counted as 'k of n' but not "
-        "scored; their curves still appear in the figures.",
+        "Cells: mean ± std (population, ddof=0) over seeds of runs with status done "
+        "(a single seed: its score alone, no ± 0); n = seeds counted. Failed or unfinished "
+        "runs are counted as 'k of n' but not scored; their curves still appear in the figures.",
         "Goal-conditioned tasks are scored by evaluation success rate in [0, 1], others by "
         "mean evaluation return.",
         "table2.csv also has ci_low and ci_high: the 95% Student-t interval of the mean over "
@@ -397,10 +406,8 @@ def _finite_mean_std(values: Sequence[float]) -> tuple[float, float]:
 
 
 def _mean_std_text(values: Sequence[float], digits: int = 1) -> tuple[str, float | None]:
-    mean, std = _finite_mean_std(values)
-    if not np.isfinite(mean):
-        return DASH, None
-    return f"{mean:.{digits}f} ± {std:.{digits}f}", mean
+    mean, _ = _finite_mean_std(values)
+    return spread_text(values, f".{digits}f"), (mean if np.isfinite(mean) else None)
 
 
 def _final_actors(run: Run) -> float:
@@ -525,7 +532,8 @@ def efficiency_table(data: Dataset, clock: Clock = "wall") -> Table:
 def _efficiency_notes(clock: Clock, conditions: dict[tuple[str, str], CellConditions]) -> list:
     time_key = Metric.TIME_TRAIN_S if clock == "wall" else Metric.TIME_TRAIN_CPU_S
     notes = [
-        f"Mean ± std over done runs. Train time excludes evaluation ({time_key}"
+        "Mean ± std over done runs (one run: its value alone). "
+        f"Train time excludes evaluation ({time_key}"
         + (", process CPU seconds of all threads" if clock == "cpu" else ", wall-clock")
         + f"); train steps/{CLOCK_UNIT[clock]} = steps done / train time over the whole run.",
         "CPU share: process CPU seconds / wall seconds while training (about 1 for a "

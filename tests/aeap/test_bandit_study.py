@@ -90,6 +90,12 @@ def _metrics(run_path: Path) -> list[dict]:
     return [json.loads(line) for line in (run_path / "metrics.jsonl").read_text().splitlines()]
 
 
+def _mean_std(values: list[float], digits: int) -> str:
+    """The report's mean ± population std; one run's value alone (no spread measured)."""
+    mean = f"{np.mean(values):.{digits}f}"
+    return mean if len(values) == 1 else f"{mean} ± {np.std(values):.{digits}f}"
+
+
 def test_study_report_tables_on_a_small_real_run(bench, tmp_path):
     out = tmp_path / "results"
     small = ["--steps", "300", "--eval-every", "100", "--workers", "1", "--out", str(out)]
@@ -124,13 +130,13 @@ def test_study_report_tables_on_a_small_real_run(bench, tmp_path):
         assert cells[4].startswith("[") and cells[4].endswith("]%")
         final = [np.ptp([a[0] for a in m[-1]["actor_actions"]]) for m in lines]
         initial = [np.ptp([a[0] for a in m[0]["actor_actions"]]) for m in lines]
-        assert cells[5] == f"{np.mean(initial):.2f} ± {np.std(initial):.2f}"
-        assert cells[6] == f"{np.mean(final):.2f} ± {np.std(final):.2f}"
+        assert cells[5] == _mean_std(initial, 2)
+        assert cells[6] == _mean_std(final, 2)
         histograms = [np.array(m[-1]["diversity/action_histogram"][0]) for m in lines]
         assert all(h.sum() == 300 for h in histograms)  # every training action counted once
         shares = [h[h > 0] / 300 for h in histograms]
         cover = [np.exp(-(p * np.log(p)).sum()) for p in shares]
-        assert cells[7] == f"{np.mean(cover):.1f} ± {np.std(cover):.1f}"
+        assert cells[7] == _mean_std(cover, 1)
 
     # Rows: the selection strategies; columns: the settings that differ (actors, noise).
     header = sensitivity.header[1:]

@@ -144,19 +144,25 @@ def md_rows(path: Path) -> list[dict[str, str]]:
 NUMBER = r"(-?\d+(?:\.(\d+))?)"
 
 
-def mean_and_std(cell: str) -> tuple[float, float, float]:
-    """(mean, std, half a unit of the last digit shown) of a "mean ± std ..." cell."""
-    match = re.match(rf"{NUMBER} ± {NUMBER}", cell)
+def mean_and_std(cell: str) -> tuple[float, float | None, float]:
+    """(mean, std, half a unit of the last digit shown) of a "mean ± std ..." cell; std None
+    for a cell that shows a value alone ("-1694 (n=1)")."""
+    match = re.match(rf"{NUMBER}(?: ± {NUMBER})?", cell)
     assert match is not None, cell
-    digits = len(match.group(4) or "")
-    return float(match.group(1)), float(match.group(3)), 0.5 * 10.0**-digits
+    digits = len(match.group(4) or match.group(2) or "")
+    std = None if match.group(3) is None else float(match.group(3))
+    return float(match.group(1)), std, 0.5 * 10.0**-digits
 
 
 def assert_shown(cell: str, values: list[float]) -> None:
-    """``cell`` shows mean ± population std of ``values`` to its printed precision."""
+    """``cell`` shows mean ± population std of ``values`` to its printed precision, or the one
+    value alone when there is one (a single run's std of 0 is no measured spread)."""
     mean, std, tolerance = mean_and_std(cell)
     assert abs(mean - np.mean(values)) <= tolerance + 1e-9, (cell, values)
-    assert abs(std - np.std(values)) <= tolerance + 1e-9, (cell, values)
+    if len(values) == 1:
+        assert std is None, (cell, values)
+    else:
+        assert std is not None and abs(std - np.std(values)) <= tolerance + 1e-9, (cell, values)
 
 
 # -- the report, made through the CLI ----------------------------------------------------

@@ -190,6 +190,36 @@ def test_one_finished_run_gets_no_interval(tmp_path: Path) -> None:
     assert "1 run per task (aeap, simba): such a run adds no spread of its own" in notes
     status, text = _run(tmp_path / "results", tmp_path / "md", fmt="md", figures=False)
     assert status == 0 and "[no CI: 1 run]" in text
+    # Its Table 2 and efficiency cells show the one value, not a std of 0 that reads as no
+    # spread; the CSV keeps std = 0 beside n = 1.
+    lines = (tmp_path / "md" / "table2.md").read_text().splitlines()
+    header = _cells(next(line for line in lines if line.startswith("| Task ")))
+    row = _cells(next(line for line in lines if line.startswith("| Hopper-v5 ")))
+    shown = dict(zip(header, row, strict=True))
+    assert re.fullmatch(r"[_*]*\d+ \(n=1\)[_*]*", shown["simba"]), shown
+    assert re.match(r"\d+ ± \d+ \(n=3; ", shown["td3"]), shown
+    lines = (tmp_path / "md" / "efficiency.md").read_text().splitlines()
+    header = _cells(next(line for line in lines if line.startswith("| Task ")))
+    simba = [dict(zip(header, _cells(line), strict=True)) for line in lines
+             if line.startswith("| Hopper") and "| simba |" in line]
+    assert simba and all(re.fullmatch(r"[\d.]+", r["Train time per run [s]"]) for r in simba)
+    tidy = _frame(tmp_path / "out" / "table2.csv").set_index(["task", "algorithm"])
+    assert tidy.loc[("Hopper-v5", "simba"), "n"] == 1
+    assert tidy.loc[("Hopper-v5", "simba"), "std"] == 0
+
+
+def _cells(line: str) -> list[str]:
+    return [cell.strip() for cell in line.strip().strip("|").split("|")]
+
+
+def test_spread_text_shows_one_value_alone() -> None:
+    from benchsuite.report.tables import spread_text
+
+    assert spread_text([3.0, 1.0], ".1f") == "2.0 ± 1.0"
+    assert spread_text([1234.0], ",.0f") == "1,234"
+    assert spread_text([float("nan"), 5.0], ".2f") == "5.00"
+    assert spread_text([float("nan")], ".2f") == "-"
+    assert spread_text([], ".2f") == "-"
 
 
 def test_chosen_pairs_and_unknown_pair(module_results: Path, tmp_path: Path) -> None:
