@@ -102,14 +102,15 @@ def exploration_tables(data: Dataset) -> list[Table]:
             ([float(v[0]) if v else float("nan") for v in last], ".2f"),
             ([evenness(v) if v else float("nan") for v in last], ".2f"),
         )
-        distinct, new, pc1, even = (_finite_mean_std(values) for values, _ in measured)
+        stats = [_finite_mean_std(values) for values, _ in measured]
+        distinct, new, pc1, even = stats
+        measure_cells = [Cell(spread_text(values, fmt), stat[0])
+                         for (values, fmt), stat in zip(measured, stats, strict=True)]
         ratios = mean_ratios(runs)
         shown = DASH if ratios is None else ", ".join(f"{x:.2f}" for x in ratios)
         step_text = f"{step:,}" if len(steps) == 1 else f"{step:,} (runs end later)"
         row = [Cell(task), Cell(method), Cell(str(len(runs)), float(len(runs))),
-               Cell(step_text, float(step)), *(Cell(spread_text(values, fmt), stat[0])
-                 for (values, fmt), stat in zip(measured, (distinct, new, pc1, even), strict=True)),
-               Cell(shown)]
+               Cell(step_text, float(step)), *measure_cells, Cell(shown)]
         table.rows.append(Row(data.family(task), row))
         record: dict[str, Scalar] = {"family": data.family(task), "task": task,
                                      "algorithm": method, "runs": len(runs), "step": step}

@@ -93,3 +93,32 @@ def test_evenness_bounds() -> None:
     assert evenness([1.0, 0.0, 0.0]) == pytest.approx(0.0)
     assert 0 < evenness([0.7, 0.2, 0.1]) < evenness([0.4, 0.35, 0.25]) < 1
     assert math.isnan(evenness([1.0])) and math.isnan(evenness([0.0, 0.0]))
+
+
+@pytest.mark.slow
+def test_the_markdown_cells_show_mean_std_or_one_runs_value(
+    explored: tuple[Path, Path], tmp_path: Path
+) -> None:
+    """Two seeds: ``mean ± std`` of the runs' distinct states; one seed (the report of a single
+    run folder): its value alone, not a std of 0."""
+    from typer.testing import CliRunner
+
+    from benchsuite import cli
+
+    results, _ = explored
+    runs = [run for run in find_run_dirs(results) if read_config(run)["algo"] == "td3"]
+    distinct = [list(read_jsonl(run / "metrics.jsonl"))[-1]["diversity/distinct_states"]
+                for run in runs]
+    for folder, shown in (
+        (results, f"{np.mean(distinct):,.0f} ± {np.std(distinct):,.0f}"),
+        (runs[0], f"{distinct[0]:,.0f}"),
+    ):
+        out = tmp_path / folder.name
+        made = CliRunner().invoke(cli.app, ["report", str(folder), "--no-figures", "--out",
+                                            str(out)])
+        assert made.exit_code == 0, made.output
+        lines = (out / "exploration.md").read_text().splitlines()
+        header = [c.strip() for c in next(x for x in lines if x.startswith("| Task")).split("|")]
+        row = next(x for x in lines if "| td3 |" in x)
+        cells = dict(zip(header, (c.strip() for c in row.split("|")), strict=True))
+        assert cells["Distinct states"] == shown, (folder, row)
