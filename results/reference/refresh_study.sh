@@ -8,8 +8,8 @@
 # 1. `bench export` copies the MuJoCo runs finished since the last call (done runs only,
 #    without checkpoints; the runs already committed are skipped, never replaced).
 #    (FetchReach is complete: `paper_study_fetch/`, its table from fetch_table.py.)
-# 2. study_tables.py rewrites the MuJoCo score and CPU tables between their markers in
-#    docs/reproduction.md.
+# 2. study_tables.py rewrites the MuJoCo score and CPU tables and the pooled (aggregate)
+#    table between their markers in docs/reproduction.md.
 # 3. `bench report --paper --clock cpu` of the MuJoCo runs, its four study figures copied to
 #    docs/figures/reproduction/study_*.png.
 # The counts and the claims in the prose of docs/reproduction.md and README.md beside this

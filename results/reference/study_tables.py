@@ -4,11 +4,13 @@
     .venv/bin/python results/reference/study_tables.py --write docs/reproduction.md
 
 Per task: final scores (ours beside the paper's 1M-step Table 2) and training CPU seconds per
-run, both read from `bench report results/reference/paper_study --paper --clock cpu --format
-csv`. `--write` replaces each table in the doc between its markers
-(`<!-- study-scores TASK -->` ... `<!-- /study-scores -->`, `<!-- study-cpu TASK -->` ...
-`<!-- /study-cpu -->`). tests/report/test_reference_study.py checks the doc's tables against
-the runs independently of this script.
+run; over both tasks: the normalised score's IQM and mean with their bootstrap intervals; all
+read from `bench report results/reference/paper_study --paper --clock cpu --format csv`.
+`--write` replaces each table in the doc between its markers (`<!-- study-scores TASK -->`
+... `<!-- /study-scores -->`, `<!-- study-cpu TASK -->` ... `<!-- /study-cpu -->`,
+`<!-- study-aggregate MuJoCo -->` ... `<!-- /study-aggregate -->`).
+tests/report/test_reference_study.py checks the doc's tables against the runs independently
+of this script.
 """
 
 from __future__ import annotations
@@ -77,6 +79,24 @@ def cpu_table(csv: Path, task: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _interval(low: float, high: float) -> str:
+    return "no CI: 1 run" if np.isnan(low) else f"[{low:.2f}, {high:.2f}]"
+
+
+def aggregate_table(csv: Path) -> str:
+    """Normalised final score over the tasks per algorithm, best IQM first: IQM and mean with
+    the report's 95% stratified-bootstrap intervals."""
+    agg = pd.read_csv(csv / "aggregate.csv").sort_values("iqm", ascending=False)
+    tasks = int(agg.tasks.max())
+    lines = [f"| {tasks} tasks, 50k steps | runs per task | IQM | 95% CI | mean | 95% CI |",
+             "|---|---|---|---|---|---|"]
+    for _, r in agg.iterrows():
+        lines.append(f"| {r.algorithm} | {int(r.runs_per_task)} | {r.iqm:.2f} "
+                     f"| {_interval(r.iqm_ci_low, r.iqm_ci_high)} | {r['mean']:.2f} "
+                     f"| {_interval(r.mean_ci_low, r.mean_ci_high)} |")
+    return "\n".join(lines) + "\n"
+
+
 def splice(doc: str, kind: str, task: str, table: str) -> str:
     """``doc`` with the table between ``<!-- study-KIND TASK -->`` and its end marker replaced."""
     pattern = re.compile(
@@ -97,6 +117,7 @@ def main() -> None:
         tasks = sorted(set(pd.read_csv(csv / "table2.csv").task))
         tables = {(kind, task): make(csv, task) for task in tasks
                   for kind, make in (("scores", scores_table), ("cpu", cpu_table))}
+        tables["aggregate", "MuJoCo"] = aggregate_table(csv)
     if args.write is None:
         print("\n".join(tables.values()))
         return

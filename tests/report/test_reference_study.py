@@ -182,6 +182,37 @@ def test_the_docs_tables_quote_the_committed_runs(study: tuple[Path, dict]) -> N
         assert cpu[key][0] == _mean_std(times), key
 
 
+def test_the_docs_aggregate_table_is_the_reports(study: tuple[Path, dict]) -> None:
+    """docs/reproduction.md's pooled table: per algorithm the report's IQM and mean with their
+    bootstrap intervals (aggregate.csv), and the IQM recomputed here from the run files: each
+    task's last-3 scores min-max normalised over every done run on it, an algorithm's runs
+    cut to its smallest seed count over the tasks (lowest seeds kept), the 25% trimmed mean of
+    runs x tasks."""
+    out, runs = study
+    mujoco = {key: cell for key, cell in runs.items() if key[0] in ("Hopper-v5", "Walker2d-v5")}
+    tasks = sorted({task for task, _ in mujoco})
+    finals = {key: [np.mean([m["eval_return_mean"] for m in r["metrics"][-LAST_K:]])
+                    for r in sorted(cell, key=lambda r: r["config"]["seed"])]
+              for key, cell in mujoco.items()}
+    bounds = {task: (min(min(v) for (t, _), v in finals.items() if t == task),
+                     max(max(v) for (t, _), v in finals.items() if t == task)) for task in tasks}
+    doc = _doc_tables("runs per task", budget="50k")
+    report = pd.read_csv(out / "aggregate.csv").set_index("algorithm")
+    algorithms = sorted({algo for _, algo in mujoco})
+    assert set(doc) == {(f"{len(tasks)} tasks", algo) for algo in algorithms}
+    for algo in algorithms:
+        k = min(len(finals[(task, algo)]) for task in tasks)
+        normalised = [(score - bounds[task][0]) / (bounds[task][1] - bounds[task][0])
+                      for task in tasks for score in finals[(task, algo)][:k]]
+        iqm = scipy.stats.trim_mean(normalised, 0.25)
+        row, theirs = doc[(f"{len(tasks)} tasks", algo)], report.loc[algo]
+        assert theirs.iqm == pytest.approx(iqm, abs=1e-9), algo
+        assert row[:3] == [str(k), f"{iqm:.2f}", (
+            "no CI: 1 run" if k == 1 else f"[{theirs.iqm_ci_low:.2f}, {theirs.iqm_ci_high:.2f}]")]
+        assert theirs["mean"] == pytest.approx(np.mean(normalised), abs=1e-9), algo
+        assert row[3] == f"{np.mean(normalised):.2f}", algo
+
+
 def test_the_docs_figures_exist() -> None:
     links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", DOC.read_text())
     assert links
