@@ -3,7 +3,9 @@
 Each run gets its own process, so a crash, a NaN or a kill in one never touches the others;
 a process that dies without writing ``summary.json`` is recorded as killed (or timed out).
 Ctrl-C / SIGTERM: the first asks every running run to checkpoint and stop (they are marked
-interrupted and resume on the next ``bench run``); the second kills them at once. A run
+interrupted and resume on the next ``bench run``); the second kills them at once. A SIGTERM
+repeated within :data:`REPEATED_TERM_S` of the first is the same request, not a second one:
+``timeout`` and a kill of the process group deliver it twice at once. A run
 stopped from outside (``bench stop``) lets the others finish but no new run starts.
 ``--stop-after`` stops the grid as the first Ctrl-C does once its time is up.
 
@@ -62,6 +64,12 @@ def _child(spec: RunSpec, threads: int, cores: list[int] | None, exclusive: bool
         os._exit(LOCKED_EXIT)
 
 
+REPEATED_TERM_S = 1.0
+"""A SIGTERM this soon after the previous one repeats it (``timeout -s TERM`` signals the
+command and then its process group, so ``bench run`` gets two at once); a person's second
+Ctrl-C (SIGINT), or a SIGTERM sent later, still stops the runs at once."""
+
+
 @dataclass
 class _Running:
     spec: RunSpec
@@ -93,9 +101,17 @@ class LocalExecutor:
     stop_after_s: float | None = None
     """``--stop-after``: this long after the grid starts, stop it as a first Ctrl-C does."""
     deadline_reached: bool = False
+    clock: Callable[[], float] = time.monotonic
+    """Times SIGTERMs, to tell one delivered twice from a second request."""
+    _last_term: float | None = None
     _running: dict[str, _Running] = field(default_factory=dict)
 
     def _on_signal(self, signum: int, frame: object) -> None:
+        if signum == signal.SIGTERM:
+            now, last = self.clock(), self._last_term
+            self._last_term = now
+            if self.stopping and last is not None and now - last < REPEATED_TERM_S:
+                return  # the first SIGTERM delivered again (timeout, a process group's kill)
         self.stopping += 1
         for item in self._running.values():
             if self.stopping == 1:
