@@ -27,7 +27,7 @@ import numpy as np
 
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import PruneEvent, Run
-from benchsuite.report.tables import Cell, Row, Scalar, Table, spread_text
+from benchsuite.report.tables import Cell, Row, Scalar, Table, _finite_mean_std, spread_text
 
 RULES: tuple[str, ...] = ("performance", "redundancy")
 """The shared pruning component's rules (``benchsuite.ensemble.pruning.Rule``), in display
@@ -88,8 +88,7 @@ def prune_table(data: Dataset) -> Table:
     for cell in cells:
         counts = Counter(e.rule for e in cell.all_events)
         first = np.array(cell.first_steps(), dtype=float)
-        first_mean = float(first.mean()) if first.size else float("nan")
-        first_std = float(first.std()) if first.size else float("nan")
+        first_mean, first_std = _finite_mean_std(first)
         shown_first = spread_text(first, ",.0f")
         numbers = [len(cell.runs), first.size, *(counts[r] for r in rules), counts.total()]
         row = [Cell(cell.task), Cell(cell.method), *(Cell(str(n), float(n)) for n in numbers)]
