@@ -25,7 +25,7 @@ import numpy as np
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import DISTINCT_STATES, NEW_STATES, PCA_RATIOS, Run
 from benchsuite.report.stats import final_score
-from benchsuite.report.tables import DASH, Cell, Row, Scalar, Table, _finite_mean_std, spread_text
+from benchsuite.report.tables import DASH, Cell, Row, Scalar, Table, spread
 from benchsuite.results import Metric, RunState
 
 MAX_COMPONENTS = 5
@@ -102,10 +102,9 @@ def exploration_tables(data: Dataset) -> list[Table]:
             ([float(v[0]) if v else float("nan") for v in last], ".2f"),
             ([evenness(v) if v else float("nan") for v in last], ".2f"),
         )
-        stats = [_finite_mean_std(values) for values, _ in measured]
+        stats = [spread(values, fmt) for values, fmt in measured]
         distinct, new, pc1, even = stats
-        measure_cells = [Cell(spread_text(values, fmt), stat[0])
-                         for (values, fmt), stat in zip(measured, stats, strict=True)]
+        measure_cells = [Cell(stat.text, stat.value) for stat in stats]
         ratios = mean_ratios(runs)
         shown = DASH if ratios is None else ", ".join(f"{x:.2f}" for x in ratios)
         step_text = f"{step:,}" if len(steps) == 1 else f"{step:,} (runs end later)"
@@ -114,10 +113,10 @@ def exploration_tables(data: Dataset) -> list[Table]:
         table.rows.append(Row(data.family(task), row))
         record: dict[str, Scalar] = {"family": data.family(task), "task": task,
                                      "algorithm": method, "runs": len(runs), "step": step}
-        record |= {"distinct_states_mean": distinct[0], "distinct_states_std": distinct[1]}
-        record |= {"new_states_last_mean": new[0], "new_states_last_std": new[1]}
-        record |= {"pc1_share_mean": pc1[0], "pc1_share_std": pc1[1]}
-        record |= {"pca_evenness_mean": even[0], "pca_evenness_std": even[1]}
+        record |= {"distinct_states_mean": distinct.mean, "distinct_states_std": distinct.std}
+        record |= {"new_states_last_mean": new.mean, "new_states_last_std": new.std}
+        record |= {"pc1_share_mean": pc1.mean, "pc1_share_std": pc1.std}
+        record |= {"pca_evenness_mean": even.mean, "pca_evenness_std": even.std}
         for k in range(MAX_COMPONENTS):
             value = None if ratios is None or k >= ratios.size else float(ratios[k])
             record[f"pca_ratio_{k + 1}_mean"] = value

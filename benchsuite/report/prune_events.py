@@ -27,7 +27,7 @@ import numpy as np
 
 from benchsuite.report.dataset import Dataset
 from benchsuite.report.loader import PruneEvent, Run
-from benchsuite.report.tables import Cell, Row, Scalar, Table, _finite_mean_std, spread_text
+from benchsuite.report.tables import Cell, Row, Scalar, Table, spread
 
 RULES: tuple[str, ...] = ("performance", "redundancy")
 """The shared pruning component's rules (``benchsuite.ensemble.pruning.Rule``), in display
@@ -88,16 +88,16 @@ def prune_table(data: Dataset) -> Table:
     for cell in cells:
         counts = Counter(e.rule for e in cell.all_events)
         first = np.array(cell.first_steps(), dtype=float)
-        first_mean, first_std = _finite_mean_std(first)
-        shown_first = spread_text(first, ",.0f")
+        first_prune = spread(first, ",.0f")
         numbers = [len(cell.runs), first.size, *(counts[r] for r in rules), counts.total()]
         row = [Cell(cell.task), Cell(cell.method), *(Cell(str(n), float(n)) for n in numbers)]
-        row.append(Cell(shown_first, first_mean if first.size else None))
+        row.append(Cell(first_prune.text, first_prune.value))
         table.rows.append(Row(data.family(cell.task), row))
         record: dict[str, Scalar] = {"family": data.family(cell.task), "task": cell.task}
         record |= {"algorithm": cell.method, "runs": len(cell.runs), "runs_pruned": first.size}
         record |= {rule: counts[rule] for rule in rules} | {"total": counts.total()}
-        record |= {"first_prune_step_mean": first_mean, "first_prune_step_std": first_std}
+        record |= {"first_prune_step_mean": first_prune.mean}
+        record |= {"first_prune_step_std": first_prune.std}
         table.records.append(record)
     table.notes = _notes(cells)
     return table

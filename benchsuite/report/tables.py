@@ -110,15 +110,39 @@ def fmt_number(x: float, goal: bool = False, digits: int | None = None) -> str:
     return f"{x:.{decimals(x, goal) if digits is None else digits}f}"
 
 
-def spread_text(values: Sequence[float], fmt: str) -> str:
-    """``mean ± std`` (population std) of the finite ``values``, each formatted with ``fmt``
-    (e.g. ``".1f"``, ``",.0f"``); a single value alone, because the std of one run is 0 by
-    definition, not a measured spread; DASH when none is finite."""
+@dataclass(frozen=True)
+class Spread:
+    """The finite values of a cell: their count, mean and population std (NaNs when none), and
+    their display text (:func:`spread`)."""
+
+    n: int
+    mean: float
+    std: float
+    text: str
+
+    @property
+    def value(self) -> float | None:
+        """The mean, as a cell's sort value; None when no value is finite."""
+        return self.mean if self.n else None
+
+
+def spread(values: Sequence[float], fmt: str) -> Spread:
+    """Count, mean and population std of the finite ``values``, and the text ``mean ± std``,
+    each formatted with ``fmt`` (e.g. ``".1f"``, ``",.0f"``); a single value alone, because the
+    std of one run is 0 by definition, not a measured spread; DASH when none is finite."""
     finite = np.array([v for v in values if np.isfinite(v)], dtype=float)
+    mean, std = mean_std(finite)
     if not finite.size:
-        return DASH
-    mean = format(float(finite.mean()), fmt)
-    return mean if finite.size == 1 else f"{mean} ± {format(float(finite.std()), fmt)}"
+        return Spread(0, mean, std, DASH)
+    text = format(mean, fmt)
+    if finite.size > 1:
+        text = f"{text} ± {format(std, fmt)}"
+    return Spread(int(finite.size), mean, std, text)
+
+
+def spread_text(values: Sequence[float], fmt: str) -> str:
+    """The text of :func:`spread`: ``mean ± std``, one value alone, or DASH."""
+    return spread(values, fmt).text
 
 
 def _not_done_note(runs: list[Run]) -> str:
@@ -400,16 +424,6 @@ def improvement_table(
     return table
 
 
-def _finite_mean_std(values: Sequence[float]) -> tuple[float, float]:
-    """Mean and population std of the finite ``values`` (NaNs if none)."""
-    return mean_std(np.array([v for v in values if np.isfinite(v)], dtype=float))
-
-
-def _mean_std_text(values: Sequence[float], digits: int = 1) -> tuple[str, float | None]:
-    mean, _ = _finite_mean_std(values)
-    return spread_text(values, f".{digits}f"), (mean if np.isfinite(mean) else None)
-
-
 def _final_actors(run: Run) -> float:
     column = run.metrics.column(Metric.ACTIVE_ACTORS)
     finite = column[np.isfinite(column)]
@@ -518,10 +532,9 @@ def efficiency_table(data: Dataset, clock: Clock = "wall") -> Table:
                 ([_final_actors(r) for r in done], 2),
             )
             for name, (values, digits) in zip(_measured_names(clock), measured, strict=True):
-                text, value = _mean_std_text(values, digits)
-                cells.append(Cell(text, value))
-                mean, std = _finite_mean_std(values)
-                record |= {f"{name}_mean": mean, f"{name}_std": std}
+                measure = spread(values, f".{digits}f")
+                cells.append(Cell(measure.text, measure.value))
+                record |= {f"{name}_mean": measure.mean, f"{name}_std": measure.std}
             cells += _conditions_cells(cond)
             table.rows.append(Row(data.family(task), cells))
             table.records.append(record | _conditions_record(cond))

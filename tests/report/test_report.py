@@ -213,13 +213,20 @@ def _cells(line: str) -> list[str]:
 
 
 def test_spread_text_shows_one_value_alone() -> None:
-    from benchsuite.report.tables import spread_text
+    from benchsuite.report.tables import spread, spread_text
 
     assert spread_text([3.0, 1.0], ".1f") == "2.0 ± 1.0"
     assert spread_text([1234.0], ",.0f") == "1,234"
     assert spread_text([float("nan"), 5.0], ".2f") == "5.00"
     assert spread_text([float("nan")], ".2f") == "-"
     assert spread_text([], ".2f") == "-"
+    # The numbers beside the text come from the same finite values (a NaN is no run).
+    both = spread([float("nan"), 3.0, 1.0], ".1f")
+    assert (both.n, both.mean, both.std, both.value) == (2, 2.0, 1.0, 2.0)
+    one = spread([7.0, float("inf")], ".1f")
+    assert (one.n, one.mean, one.std, one.text) == (1, 7.0, 0.0, "7.0")
+    none = spread([float("nan")], ".1f")
+    assert none.n == 0 and none.value is None and np.isnan(none.mean) and np.isnan(none.std)
 
 
 def test_chosen_pairs_and_unknown_pair(module_results: Path, tmp_path: Path) -> None:
