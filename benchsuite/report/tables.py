@@ -218,12 +218,21 @@ def table2(data: Dataset) -> Table:
     table = Table(
         "table2", "Final performance (Table 2)", ["Task", *data.methods], columns=TABLE2_COLUMNS
     )
+    unranked: list[str] = []
     for task in data.tasks:
         cells = [_score_cell(data, task, m) for m in data.methods]
-        # Rank at display precision, so that cells which read the same share a mark.
+        # Rank at display precision, so that cells which read the same share a mark; only
+        # the cells with the task's most seeds: a mean of fewer is not ranked against them.
         goal = data.is_goal(task)
+        seeds = [data.done_scores(task, m).size for m in data.methods]
         shown = [
-            float("nan") if c.value is None else float(fmt_number(c.value, goal)) for c in cells
+            float("nan") if c.value is None or n < max(seeds) else float(fmt_number(c.value, goal))
+            for c, n in zip(cells, seeds, strict=True)
+        ]
+        unranked += [
+            f"{m} on {task} (n={n} of {max(seeds)})"
+            for m, n, c in zip(data.methods, seeds, cells, strict=True)
+            if c.value is not None and n < max(seeds)
         ]
         _set_marks(cells, shown)
         label = f"{task} (success rate)" if goal else task
@@ -244,8 +253,11 @@ def table2(data: Dataset) -> Table:
         "those seeds (sample std, n - 1 degrees of freedom; none for n < 2). With 3 seeds it "
         "is mean ± 2.48 sample std; the aggregate table's bootstrap is over tasks too.",
         "Best per task in bold, second best underlined (italic in Markdown); values equal "
-        "at the shown precision share a mark.",
+        "at the shown precision share a mark. Only the cells with the task's most seeds are "
+        "ranked: a mean over fewer seeds is shown, not marked.",
     ]
+    if unranked:
+        table.notes.append(f"Shown but not ranked (fewer seeds): {', '.join(unranked)}.")
     return table
 
 

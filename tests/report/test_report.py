@@ -196,8 +196,13 @@ def test_one_finished_run_gets_no_interval(tmp_path: Path) -> None:
     header = _cells(next(line for line in lines if line.startswith("| Task ")))
     row = _cells(next(line for line in lines if line.startswith("| Hopper-v5 ")))
     shown = dict(zip(header, row, strict=True))
-    assert re.fullmatch(r"[_*]*\d+ \(n=1\)[_*]*", shown["simba"]), shown
-    assert re.match(r"\d+ ± \d+ \(n=3; ", shown["td3"]), shown
+    # Shown, not ranked: its 2922 would be second against means of 3 seeds.
+    assert re.fullmatch(r"\d+ \(n=1\)", shown["simba"]), shown
+    assert re.match(r"\*\*\d+ ± \d+ \(n=3; ", shown["aeap"]), shown
+    assert re.match(r"_\d+ ± \d+ \(n=3; ", shown["td3"]), shown
+    table2_text = (tmp_path / "md" / "table2.md").read_text()
+    assert "Shown but not ranked (fewer seeds): simba on Hopper-v4 (n=1 of 2), " in table2_text
+    assert "simba on Hopper-v5 (n=1 of 3)" in table2_text
     lines = (tmp_path / "md" / "efficiency.md").read_text().splitlines()
     header = _cells(next(line for line in lines if line.startswith("| Task ")))
     simba = [dict(zip(header, _cells(line), strict=True)) for line in lines
