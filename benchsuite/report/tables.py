@@ -343,9 +343,13 @@ def aggregate_table(data: Dataset, reps: int = 2000, seed: int = 0) -> Table:
             Cell(str(scores.shape[0])),
         ]
         table.rows.append(Row("", row))
+    # As in Table 2, only the algorithms with the most runs per task are ranked.
+    most = max(runs for *_, runs in estimates)
     for col in (1, 2):
         column = [r.cells[col] for r in table.rows]
-        _set_marks(column, [_nan(c.value) for c in column])
+        values = [_nan(c.value) if runs == most else float("nan")
+                  for c, (*_, runs) in zip(column, estimates, strict=True)]
+        _set_marks(column, values)
     for row, (method, iqm_est, mean_est, runs) in zip(table.rows, estimates, strict=True):
         table.records.append(
             {
@@ -357,6 +361,9 @@ def aggregate_table(data: Dataset, reps: int = 2000, seed: int = 0) -> Table:
             }
         )
     table.notes = _aggregate_notes(data, methods, tasks, reps)
+    fewer = [f"{method} ({runs} of {most})" for method, *_, runs in estimates if runs < most]
+    if fewer:
+        table.notes.append(f"Shown but not ranked (fewer runs per task): {', '.join(fewer)}.")
     return table
 
 

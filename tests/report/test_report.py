@@ -139,7 +139,11 @@ def test_aggregate_and_improvement(module_results: Path, tmp_path: Path) -> None
     # aeap has one done FetchPush run, so 1 run per task everywhere: no interval to give.
     assert aeap["runs_per_task"] == 1 and np.isnan(aeap["iqm_ci_low"])
     assert 0.0 <= aeap["iqm"] <= 1.0 and np.isnan(aeap["mean_ci_high"])
-    assert aeap["iqm_rank_mark"] == "best" and agg.loc["td3", "iqm_rank_mark"] == "second"
+    # Its IQM over 1 run per task is shown, not ranked against td3's over 2.
+    assert pd.isna(aeap["iqm_rank_mark"]) and pd.isna(aeap["mean_rank_mark"])
+    assert td3["iqm_rank_mark"] == "best" and td3["mean_rank_mark"] == "best"
+    notes = (tmp_path / "notes.txt").read_text()
+    assert "Shown but not ranked (fewer runs per task): aeap (1 of 2)." in notes
     poi = _frame(tmp_path / "improvement.csv")
     assert list(zip(poi["algorithm_a"], poi["algorithm_b"], strict=True)) == [("aeap", "td3")]
     assert poi["ci_low"][0] <= poi["p_improvement"][0] <= poi["ci_high"][0]

@@ -98,7 +98,8 @@ def test_csv_numbers_are_unrounded_and_marks_stand_apart(synthetic: Path, tmp_pa
 
 def test_other_formats_keep_their_formatted_cells(module_results: Path, tmp_path: Path) -> None:
     md = (_report(module_results, tmp_path / "md", "md") / "table2.md").read_text()
-    tex = (_report(module_results, tmp_path / "tex", "latex") / "aggregate.tex").read_text()
+    latex = _report(module_results, tmp_path / "tex", "latex")
+    tex = (latex / "aggregate.tex").read_text() + (latex / "table2.tex").read_text()
     html = (_report(module_results, tmp_path / "html", "html") / "table2.html").read_text()
     assert "**" in md and " ± " in md and "(n=3; 1 of 4 failed)" in md
     assert r"\textbf{" in tex and r"\underline{" in tex and "] & " in tex  # IQM [95% CI]
