@@ -70,6 +70,8 @@ class HarnessState:
     checkpoint_bytes_written: int = 0
     """Bytes newly written by checkpoints (files hard-linked from an older one not counted)."""
     checkpoint_time_s: float = 0.0
+    machines: list[dict[str, Any]] = field(default_factory=list)
+    """One ``results.Machine`` record per process start that trained the run so far."""
 
 
 @dataclass

@@ -85,3 +85,14 @@ def fingerprint(pinned_cores: list[int] | None = None) -> dict[str, Any]:
         "git_commit": CODE_COMMIT,
         "hostname": platform.node(),
     }
+
+
+def machine(step: int) -> dict[str, Any]:
+    """The ``results.Machine`` record of this process, training a run from ``step`` on."""
+    return {
+        "step": step,
+        "cpu": cpu_model(),
+        "hostname": platform.node(),
+        "cpu_count": os.cpu_count(),
+        "torch_threads": torch.get_num_threads(),
+    }

@@ -27,7 +27,7 @@ from benchsuite.checkpoint import CheckpointDamaged, CheckpointWriteError, Harne
 from benchsuite.config import from_dict
 from benchsuite.errors import NonFiniteLossError
 from benchsuite.eta import RateMeter
-from benchsuite.fingerprint import fingerprint
+from benchsuite.fingerprint import fingerprint, machine
 from benchsuite.lock import RunLock
 from benchsuite.plugins import Agent, BuildContext, EnvInfo, find_env_diagnostics
 from benchsuite.results import (
@@ -42,6 +42,7 @@ from benchsuite.results import (
     FailureKind,
     JsonlSink,
     LiveStatus,
+    Machine,
     Metric,
     ResultsFileError,
     RunSpec,
@@ -358,6 +359,7 @@ class ActiveRun:
             exclusive=self.exclusive,
             notes=tuple(self.notes),
             fingerprint=fingerprint(self.pinned_cores),
+            machines=tuple(Machine.from_json(m) for m in self.state.machines),
             final_eval_success_rate=(
                 evals[-1].get(Metric.EVAL_SUCCESS_RATE) if self.goal and evals else None
             ),
@@ -447,6 +449,8 @@ def _execute_locked(
     try:
         run.build()
         run.resume_if_possible(restart_if_damaged)
+        if run.state.step < spec.steps:  # this process trains it from here: where
+            run.state.machines.append(machine(run.state.step))
         run.open_tensorboard()
         run.write_status(RunState.RUNNING)
         rate = run.rate = RateMeter(spec.eval_every, run.state.step, run.wall_s(started))

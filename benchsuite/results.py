@@ -293,6 +293,8 @@ def _to_json(record: Any) -> dict[str, Any]:
             value = value.value
         elif dataclasses.is_dataclass(value):
             value = value.to_json()
+        elif isinstance(value, tuple) and all(dataclasses.is_dataclass(v) for v in value):
+            value = [v.to_json() for v in value]
         out[f.name] = jsonable(value)
     return out
 
@@ -322,6 +324,37 @@ def _failure(value: Any) -> Failure:
         known = ", ".join(k.value for k in FailureKind)
         raise ValueError(f"kind: expected one of {known}, got {data['kind']!r}") from None
     return Failure(kind, _text(data.get("message", "")))
+
+
+@dataclass(frozen=True)
+class Machine:
+    """Where a run trained from ``step`` on: ``summary.json: machines`` holds one per process
+    start that trained it (its first start and each resume), in order. The harness keeps them
+    with its checkpoint, so an attempt that died before its next checkpoint (whose steps were
+    discarded) leaves none."""
+
+    step: int
+    cpu: str
+    """The CPU's model name (``benchsuite.fingerprint.cpu_model``)."""
+    hostname: str | None = None
+    cpu_count: int | None = None
+    torch_threads: int | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        return _to_json(self)
+
+    @classmethod
+    def from_json(cls, data: Any, source: Path | str = SUMMARY_FILE) -> Machine:
+        return _from_json(cls, data, source)
+
+
+def _machines(value: Any) -> tuple[Machine, ...]:
+    if not isinstance(value, list | tuple):
+        raise ValueError(f"expected a list of machines, got {value!r}")
+    try:
+        return tuple(Machine.from_json(v) for v in value)
+    except ResultsFileError as exc:
+        raise ValueError(exc.problem) from None
 
 
 @dataclass(frozen=True)
@@ -361,7 +394,13 @@ class RunSummary:
     notes: tuple[str, ...] = ()
     """What the user must hear about (a fallback to an older checkpoint, ...)."""
     fingerprint: dict[str, Any] | None = None
-    """Package versions, CPU, threads, pinning, git commit (``benchsuite.fingerprint``)."""
+    """Package versions, CPU, threads, pinning, git commit (``benchsuite.fingerprint``) of the
+    process that wrote the summary."""
+    machines: tuple[Machine, ...] | None = field(
+        default=None, metadata={PARSE: _optional(_machines), OMITTED_WHEN_NONE: True}
+    )
+    """Every machine that trained the run, from which step (None, left out of the file: written
+    before they were recorded, or by an executor for a run that died)."""
     final_eval_success_rate: float | None = field(default=None, metadata={OMITTED_WHEN_NONE: True})
     """Goal tasks only (left out of the file otherwise)."""
     message: str | None = field(default=None, metadata={OMITTED_WHEN_NONE: True})
@@ -369,6 +408,8 @@ class RunSummary:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "notes", tuple(self.notes))  # a list given: kept immutable
+        if self.machines is not None:
+            object.__setattr__(self, "machines", tuple(self.machines))
 
     def to_json(self) -> dict[str, Any]:
         """The content of ``summary.json``."""

@@ -496,6 +496,7 @@ def efficiency_columns(clock: Clock = "wall") -> list[str]:
         "unfair",
         "unfair_reason",
         "exclusive_runs",
+        "cpu_models",
     ]
 
 
@@ -509,6 +510,7 @@ def _conditions_record(cond: CellConditions | None) -> dict[str, Scalar]:
         "unfair": int(cond.unfair is not None),
         "unfair_reason": cond.unfair,
         "exclusive_runs": cond.exclusive,
+        "cpu_models": "; ".join(cond.cpus) or None,
     }
 
 
@@ -575,8 +577,14 @@ def _efficiency_notes(clock: Clock, conditions: dict[tuple[str, str], CellCondit
         f"best-served algorithm's mean CPU share / this one's > {SHARE_RATIO_LIMIT}) or ran "
         f"beside more runs (mean co-runners above the lowest by > {CO_RUNNER_GAP_LIMIT}); "
         "its wall-clock is inflated by its conditions, not only by its algorithm. Rerun "
-        "with `bench run --exclusive`, or compare with `bench report --clock cpu`.",
+        "with `bench run --exclusive`, or compare with `bench report --clock cpu`. Also "
+        "marked on either clock: runs that trained (all or in part) on another CPU model "
+        "than most of the task's runs; a CPU-second of another CPU is another unit.",
     ]
+    models = sorted({m for c in conditions.values() for m in c.cpus})
+    if len(models) > 1:
+        notes.append(f"CPU models that trained these runs: {'; '.join(models)} "
+                     "(efficiency.csv: cpu_models per cell).")
     exclusive = sum(c.exclusive for c in conditions.values())
     if exclusive:
         notes.append(

@@ -12,15 +12,21 @@ done runs, on average,
 - got clearly less CPU than the best-served algorithm on that task: the best mean CPU share
   divided by this one's exceeds :data:`SHARE_RATIO_LIMIT`; or
 - ran beside clearly more runs of their grid than the least crowded algorithm: the mean
-  co-runner count exceeds the lowest by more than :data:`CO_RUNNER_GAP_LIMIT`.
+  co-runner count exceeds the lowest by more than :data:`CO_RUNNER_GAP_LIMIT`; or
+- trained, all or in part, on another CPU model than most of the task's runs did (a run's
+  ``summary.json: machines``; a run resumed on another machine met two): on either clock,
+  since a CPU-second of another CPU is another unit.
 
 Only the disadvantaged side is marked: its wall-clock is inflated by its conditions, the
-other's is not. Algorithms without recorded conditions (runs from before they were recorded)
-are left out of the comparison. docs/report.md documents the thresholds.
+other's is not (for the CPU rule: the runs on the task's less usual CPU). Algorithms without
+recorded conditions (runs from before they were recorded) are left out of the comparison.
+docs/report.md documents the thresholds.
 """
 
 from __future__ import annotations
 
+from collections import Counter
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from typing import Literal
 
@@ -92,6 +98,19 @@ def co_runners(run: Run) -> float:
     return float(finite.mean()) if finite.size else float("nan")
 
 
+def cpu_models(run: Run) -> tuple[str, ...]:
+    """The CPU models that trained ``run``, in the order it met them: its summary's machines;
+    for a run finished before those were recorded, the CPU of the process that finished it
+    (``fingerprint.cpu``); none without a summary."""
+    summary = run.summary
+    if summary is None:
+        return ()
+    if summary.machines:
+        return tuple(dict.fromkeys(m.cpu for m in summary.machines))
+    cpu = (summary.fingerprint or {}).get("cpu")
+    return (cpu,) if isinstance(cpu, str) else ()
+
+
 def is_exclusive(run: Run) -> bool:
     """Whether the run was made by an exclusive grid (``bench run --exclusive``)."""
     return bool(run.summary and run.summary.exclusive)
@@ -109,8 +128,15 @@ class CellConditions:
     exclusive: int
     """How many of the runs were exclusive."""
     runs: int
+    run_cpus: tuple[tuple[str, ...], ...] = ()
+    """Each run's CPU models (:func:`cpu_models`)."""
     unfair: str | None = None
     """Why its timings are not comparable with the others' on the task, or None."""
+
+    @property
+    def cpus(self) -> tuple[str, ...]:
+        """The CPU models of its runs, each once."""
+        return tuple(dict.fromkeys(m for models in self.run_cpus for m in models))
 
 
 def _nanmean(values: list[float]) -> float:
@@ -131,15 +157,38 @@ def _cell(runs: list[Run]) -> CellConditions:
         co_runners=_nanmean([co_runners(r) for r in runs]),
         exclusive=sum(is_exclusive(r) for r in runs),
         runs=len(runs),
+        run_cpus=tuple(cpu_models(r) for r in runs),
     )
 
 
+def usual_cpu(cells: Iterable[CellConditions]) -> str | None:
+    """The CPU model that trained most of ``cells``' runs (a run counts once per model it
+    met; ties: the first by name), or None when they all trained on one model (or none is
+    known): then no timing is on another CPU."""
+    counts = Counter(m for cell in cells for models in cell.run_cpus for m in set(models))
+    if len(counts) < 2:
+        return None
+    return min(counts, key=lambda m: (-counts[m], m))
+
+
 def unfair_reason(
-    cell: CellConditions, best_share: tuple[float, str], fewest: tuple[float, str]
+    cell: CellConditions,
+    best_share: tuple[float, str],
+    fewest: tuple[float, str],
+    usual: str | None = None,
 ) -> str | None:
     """Why ``cell`` compares unfairly with the best-served (share, method) and the least
-    crowded (co-runners, method) cell of its task, or None."""
+    crowded (co-runners, method) cell of its task, or with the CPU model that trained most of
+    the task's runs (``usual``, see :func:`usual_cpu`), or None."""
     reasons = []
+    if usual is not None:
+        elsewhere = [models for models in cell.run_cpus if models and set(models) != {usual}]
+        if elsewhere:
+            others = ", ".join(m for m in cell.cpus if m != usual)
+            reasons.append(
+                f"other CPU: {len(elsewhere)} of {cell.runs} runs trained on {others} "
+                f"(most of the task's runs: {usual})"
+            )
     share, other = best_share
     if (
         np.isfinite(cell.cpu_share)
@@ -166,7 +215,8 @@ def timing_conditions(data: Dataset) -> dict[tuple[str, str], CellConditions]:
         crowds = [(c.co_runners, m) for m, c in cells.items() if np.isfinite(c.co_runners)]
         best_share = max(shares, default=(float("nan"), ""))
         fewest = min(crowds, default=(float("nan"), ""))
+        usual = usual_cpu(cells.values())
         for method, cell in cells.items():
-            reason = unfair_reason(cell, best_share, fewest)
+            reason = unfair_reason(cell, best_share, fewest, usual)
             found[(task, method)] = replace(cell, unfair=reason)
     return found

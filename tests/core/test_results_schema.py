@@ -26,6 +26,7 @@ from benchsuite.results import (
     Failure,
     FailureKind,
     LiveStatus,
+    Machine,
     Metric,
     ResultsFileError,
     RunState,
@@ -74,6 +75,7 @@ def _every_field_set() -> RunSummary:
         exclusive=True,
         notes=("resumed from the older checkpoint.prev/",),
         fingerprint={"python": "3.11", "pinned_cores": [0]},
+        machines=(Machine(0, "Intel Xeon", "a", 2, 1), Machine(800, "AMD EPYC")),
         message="stopped",
         **values,
     )
@@ -151,6 +153,7 @@ def test_a_summary_from_before_most_fields_reads_with_them_empty(tmp_path: Path)
     assert summary.steps_done == 6000 and summary.time_train_s == 32.56984718899821
     assert summary.notes == () and summary.exclusive is None
     assert summary.checkpoints_written is None and summary.cpu_share_mean is None
+    assert summary.machines is None
 
 
 @pytest.mark.parametrize(
@@ -162,6 +165,11 @@ def test_a_summary_from_before_most_fields_reads_with_them_empty(tmp_path: Path)
         ('{"run_id": "a", "status": "done", "time_train_s": "12 s"}', "'time_train_s': expect"),
         ('{"run_id": "a", "status": "failed", "failure": {"kind": "oom"}}', "kind: expected"),
         ('{"run_id": "a", "status": "done", "notes": "none"}', "'notes': expected a list"),
+        ('{"run_id": "a", "status": "done", "machines": {}}', "'machines': expected a list"),
+        ('{"run_id": "a", "status": "done", "machines": [{"cpu": "x"}]}',
+         "'machines': 'step' is missing"),
+        ('{"run_id": "a", "status": "done", "machines": [{"step": 0, "cpu": 1}]}',
+         "'machines': 'cpu': expected a string"),
         ('["done"]', "expected a JSON object, got list"),
         ('{"run_id": "a", "status": "do', "not JSON"),
     ],

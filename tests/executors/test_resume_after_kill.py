@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from benchsuite import registry
+from benchsuite.fingerprint import cpu_model
 from benchsuite.results import read_jsonl
 from tests.conftest import run_dir
 from tests.support.step_hooks import at_step_env as _at_step_env
@@ -67,6 +68,18 @@ def _bench(out: Path, *extra: str, algo: str = "td3") -> subprocess.CompletedPro
     )
 
 
+def _killed_at(step: int, out: Path, tmp_path: Path, algo: str = "td3") -> None:
+    """A grid whose run SIGKILLs its whole process group when training reaches ``step``."""
+    proc = subprocess.run(
+        [*BENCH, "run", "--algo", algo, *ARGS, "--out", str(out)],
+        capture_output=True,
+        start_new_session=True,
+        env=_at_step_env(tmp_path, kill=step),
+        timeout=300,
+    )
+    assert proc.returncode == -signal.SIGKILL, proc.stderr
+
+
 def _evals(out: Path, algo: str = "td3") -> list[dict]:
     return list(read_jsonl(_run_dir(out, algo) / "metrics.jsonl"))
 
@@ -79,14 +92,7 @@ def test_sigkill_then_rerun_matches_uninterrupted_run(tmp_path, algo):
     crashed = tmp_path / "crashed"
     # The run SIGKILLs its whole process group when training reaches step 1200 (before that
     # step's evaluation): past the checkpoint of step 800 and the evaluation of step 1000.
-    proc = subprocess.run(
-        [*BENCH, "run", "--algo", algo, *ARGS, "--out", str(crashed)],
-        capture_output=True,
-        start_new_session=True,
-        env=_at_step_env(tmp_path, kill=1100),
-        timeout=300,
-    )
-    assert proc.returncode == -signal.SIGKILL, proc.stderr
+    _killed_at(1100, crashed, tmp_path, algo)
     assert not (_run_dir(crashed, algo) / "summary.json").exists()
     assert [m["step"] for m in _evals(crashed, algo)] == [200, 400, 600, 800, 1000]
     assert (_run_dir(crashed, algo) / "checkpoint" / "harness.pt").exists()
@@ -102,6 +108,25 @@ def test_sigkill_then_rerun_matches_uninterrupted_run(tmp_path, algo):
     assert [m["eval_return_mean"] for m in _evals(crashed, algo)] == [
         m["eval_return_mean"] for m in _evals(reference, algo)
     ]
+    # Where it trained: its first start, from step 0, and the resume from step 800.
+    here = cpu_model()
+    assert [(m["step"], m["cpu"]) for m in summary["machines"]] == [(0, here), (800, here)]
+    reference_summary = json.loads((_run_dir(reference, algo) / "summary.json").read_text())
+    assert [m["step"] for m in reference_summary["machines"]] == [0]
+
+
+def test_an_attempt_killed_before_its_checkpoint_leaves_no_machine(tmp_path):
+    """The machines of a run are those whose steps it kept: an attempt that resumed at 800 and
+    was killed again before its next checkpoint (1200) trained steps that were thrown away."""
+    out = tmp_path / "out"
+    for _ in range(2):  # killed at 1100 from 0, then again at 1100 after resuming at 800
+        _killed_at(1100, out, tmp_path)
+    rerun = _bench(out)
+    assert rerun.returncode == 0, rerun.stderr
+    summary = json.loads((_run_dir(out) / "summary.json").read_text())
+    machines = summary["machines"]
+    assert [m["step"] for m in machines] == [0, 800]
+    assert all(m["cpu"] == cpu_model() and m["torch_threads"] == 1 for m in machines)
 
 
 def test_sigterm_checkpoints_marks_interrupted_and_resumes(tmp_path):

@@ -27,6 +27,7 @@ LABEL_COLUMNS = {
     "algorithm_b",
     "score",
     "unfair_reason",
+    "cpu_models",  # efficiency: the CPU models of a cell's runs
     "strategy",
     "setting",
     "experiment",

@@ -20,6 +20,7 @@ from benchsuite.report.timing import (
     timing_conditions,
     train_time,
     unfair_reason,
+    usual_cpu,
 )
 from tests.report.conftest import write_results
 from tests.support.synthetic import SyntheticRun, run_dir
@@ -87,6 +88,47 @@ def test_unfair_reason_names_both_causes() -> None:
     reason = unfair_reason(cell, (0.9, "sac"), (0.0, "td3"))
     assert reason == "less CPU: share 0.40 vs 0.90 (sac); more co-runners: 2.0 vs 0.0 (td3)"
     assert unfair_reason(cell, (0.45, "sac"), (1.6, "td3")) is None
+
+
+def _machines(*pairs: tuple[int, str]) -> list[dict]:
+    return [{"step": step, "cpu": cpu, "hostname": "h", "cpu_count": 2, "torch_threads": 1}
+            for step, cpu in pairs]
+
+
+def test_runs_on_another_cpu_are_marked_on_either_clock(tmp_path: Path) -> None:
+    """aeap's seed 0 was resumed on another CPU model; sac's runs predate the machines record,
+    so the CPU that finished them (fingerprint) stands for them."""
+    root = _grid(tmp_path / "r", {a: FAIR for a in ("td3", "aeap", "sac")})
+    xeon, epyc = "Intel Xeon", "AMD EPYC"
+    for seed in range(2):
+        _set_conditions(root, SyntheticRun("td3", "Hopper-v5", seed), machines=_machines((0, xeon)))
+        resumed = _machines((0, xeon), (5000, epyc)) if seed == 0 else _machines((0, xeon))
+        _set_conditions(root, SyntheticRun("aeap", "Hopper-v5", seed), machines=resumed)
+        sac = run_dir(root, SyntheticRun("sac", "Hopper-v5", seed)) / "summary.json"
+        old = json.loads(sac.read_text())
+        del old["machines"]
+        sac.write_text(json.dumps({**old, "fingerprint": {**old["fingerprint"], "cpu": xeon}}))
+    reason = f"other CPU: 1 of 2 runs trained on {epyc} (most of the task's runs: {xeon})"
+    assert _verdicts(root) == {"td3": None, "aeap": reason, "sac": None}
+    for clock in ("wall", "cpu"):  # a CPU-second of another CPU is another unit too
+        rows = _efficiency(root, tmp_path / clock, clock=clock)
+        assert rows["unfair"].to_dict() == {"td3": 0, "aeap": 1, "sac": 0}
+        assert rows.loc["aeap", "unfair_reason"] == reason
+        assert rows["cpu_models"].to_dict() == {"td3": xeon, "aeap": f"{xeon}; {epyc}", "sac": xeon}
+        notes = (tmp_path / clock / "notes.txt").read_text()
+        assert f"CPU models that trained these runs: {epyc}; {xeon}" in notes
+    assert _shown_efficiency(root)["aeap †"]["Timing"] == f"unfair: {reason}"
+
+
+def test_one_cpu_model_marks_nothing_and_ties_go_by_name() -> None:
+    def cell(*models: tuple[str, ...]) -> CellConditions:
+        return CellConditions(cpu_share=1.0, cpu_share_std=0.0, co_runners=0.0, exclusive=0,
+                              runs=len(models), run_cpus=models)
+
+    assert usual_cpu([cell(("A",), ("A",)), cell(("A",))]) is None
+    assert usual_cpu([cell(("B",)), cell(("A", "B"), ("A",))]) == "A"  # A: 2 runs, B: 2 runs
+    assert usual_cpu([cell(("B",), ("B",)), cell(("A",))]) == "B"
+    assert usual_cpu([cell((), ())]) is None  # nothing known
 
 
 def _efficiency(root: Path, out: Path, **kwargs: object) -> pd.DataFrame:

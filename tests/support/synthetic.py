@@ -45,6 +45,7 @@ from benchsuite.results import (
     FailureKind,
     JsonlSink,
     LiveStatus,
+    Machine,
     RunSpec,
     RunState,
     RunSummary,
@@ -244,6 +245,7 @@ def _summary(spec: RunSpec, run: SyntheticRun, records: list[dict[str, Any]]) ->
         exclusive=False,
         notes=(),
         fingerprint=_fingerprint(),
+        machines=(Machine(0, _fingerprint()["cpu"], "synthetic", 2, 1),),
         final_eval_success_rate=last.get("eval_success_rate") if run.goal else None,
     )
 
