@@ -54,7 +54,9 @@ class SimBaConfig(SACBaseConfig):
         False, "Two critics and min over them (the reference: HumanoidBench only)"
     )
     precision: Literal["fp32", "bf16"] = param(
-        "fp32", "Network compute precision: fp32, or bfloat16 autocast (CPU AMX)"
+        "fp32",
+        "Network compute precision: fp32, or bfloat16 autocast: 1.9x cheaper on a CPU with "
+        "native bf16 (AMX), 44x dearer on one without (AVX2; docs/performance.md)",
     )
 
     def hidden_dims(self) -> tuple[int, int]:

@@ -1,0 +1,71 @@
+"""CPU-seconds per SimBa-SAC update at its Hopper-v5 defaults, fp32 against bf16 autocast.
+
+Quicker than ``step_cost.py --contenders simba`` (no environment steps timed, no SAC) and
+usable on a CPU where bf16 is slow: each precision gets ``--updates`` timed updates on
+minibatches of its own warm-up buffer, after one untimed update. Prints each update's process
+CPU seconds, their median, the bf16 / fp32 ratio of the medians, the CPU model, torch's CPU
+capability and whether oneDNN has native bfloat16 on it.
+
+    .venv/bin/python benchmarks/simba_update_cost.py             # 5 updates each
+    .venv/bin/python benchmarks/simba_update_cost.py --updates 3 --threads 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import torch
+from step_cost import make_simba  # this folder's step-cost benchmark (run as a script)
+
+from benchsuite.fingerprint import cpu_model
+
+LEARNING_STARTS = 300
+"""Environment steps collected before the first update (the buffer the batches come from)."""
+
+
+def native_bf16() -> bool | None:
+    """Whether oneDNN runs bfloat16 natively on this CPU (None: torch does not say)."""
+    try:
+        return bool(torch.ops.mkldnn._is_mkldnn_bf16_supported())
+    except (AttributeError, RuntimeError):
+        return None
+
+
+def update_seconds(precision: str, updates: int, env: str) -> list[float]:
+    """Process CPU seconds of each of ``updates`` SimBa updates in ``precision``."""
+    learn = make_simba(env, LEARNING_STARTS, 0, precision)
+    agent = learn.__self__  # the agent whose learn() the factory returns
+    learn(LEARNING_STARTS + 1)  # fills the buffer and makes the first (untimed) updates
+    seconds = []
+    for _ in range(updates):
+        batch = agent.sample_batch()
+        start = time.process_time()
+        agent.learner.update(batch)
+        seconds.append(time.process_time() - start)
+    return seconds
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="Hopper-v5")
+    parser.add_argument("--updates", type=int, default=5)
+    parser.add_argument("--threads", type=int, default=1)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    torch.set_flush_denormal(True)  # as the harness does for every run
+    print(f"# CPU: {cpu_model()}, torch {torch.__version__}, capability "
+          f"{torch.backends.cpu.get_cpu_capability()}, native bf16: {native_bf16()}, "
+          f"threads {args.threads}, {args.env}")
+    medians = {}
+    for precision in ("fp32", "bf16"):
+        seconds = update_seconds(precision, args.updates, args.env)
+        medians[precision] = statistics.median(seconds)
+        shown = ", ".join(f"{s:.3f}" for s in seconds)
+        print(f"{precision}: median {medians[precision]:.3f} CPU-s per update ({shown})")
+    print(f"bf16 / fp32 CPU-seconds per update: {medians['bf16'] / medians['fp32']:.2f}")
+
+
+if __name__ == "__main__":
+    main()
