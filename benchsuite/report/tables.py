@@ -225,14 +225,15 @@ def table2(data: Dataset) -> Table:
         # the cells with the task's most seeds: a mean of fewer is not ranked against them.
         goal = data.is_goal(task)
         seeds = [data.done_scores(task, m).size for m in data.methods]
+        most = max(seeds)
         shown = [
-            float("nan") if c.value is None or n < max(seeds) else float(fmt_number(c.value, goal))
+            float("nan") if c.value is None or n < most else float(fmt_number(c.value, goal))
             for c, n in zip(cells, seeds, strict=True)
         ]
         unranked += [
-            f"{m} on {task} (n={n} of {max(seeds)})"
+            f"{m} on {task} (n={n} of {most})"
             for m, n, c in zip(data.methods, seeds, cells, strict=True)
-            if c.value is not None and n < max(seeds)
+            if c.value is not None and n < most
         ]
         _set_marks(cells, shown)
         label = f"{task} (success rate)" if goal else task
