@@ -66,7 +66,8 @@ def scores_table(csv: Path, task: str) -> str:
 
 
 def cpu_table(csv: Path, task: str) -> str:
-    """Training CPU seconds per run, cheapest first, as a ratio to td3's, and the members left."""
+    """Training CPU seconds per run, cheapest first, as a ratio to td3's, and the members left;
+    ``†`` after a cell the report marks unfair (its reason in efficiency.csv)."""
     eff = _rows(pd.read_csv(csv / "efficiency.csv"), task).dropna(
         subset=["train_time_cpu_s_mean"])
     td3 = eff.loc["td3", "train_time_cpu_s_mean"]
@@ -74,7 +75,8 @@ def cpu_table(csv: Path, task: str) -> str:
              "|---|---|---|---|"]
     for algo, r in eff.sort_values("train_time_cpu_s_mean").iterrows():
         spread = _mean_std(r.train_time_cpu_s_mean, r.train_time_cpu_s_std, r.runs_done)
-        lines.append(f"| {algo} (n={int(r.runs_done)}) | {spread} "
+        mark = " †" if r.unfair else ""
+        lines.append(f"| {algo} (n={int(r.runs_done)}){mark} | {spread} "
                      f"| {r.train_time_cpu_s_mean / td3:.2f} | {r.final_active_actors_mean:.3g} |")
     return "\n".join(lines) + "\n"
 

@@ -182,6 +182,24 @@ def test_the_docs_tables_quote_the_committed_runs(study: tuple[Path, dict]) -> N
         assert cpu[key][0] == _mean_std(times), key
 
 
+def test_the_docs_cpu_tables_mark_the_reports_unfair_timings(study: tuple[Path, dict]) -> None:
+    """A CPU-time row ends its label with a dagger exactly when the report marks that cell's
+    timing unfair (less CPU, more co-runners, another CPU model)."""
+    out, _ = study
+    efficiency = pd.read_csv(out / "efficiency.csv")
+    unfair = {(r.task, r.algorithm) for r in efficiency.itertuples() if r.unfair}
+    marked, task = set(), None
+    for line in DOC.read_text().splitlines():
+        cells = [c.strip() for c in line.strip("| ").split("|")] if line.startswith("|") else []
+        if len(cells) > 1 and cells[1] == "CPU-s per run":
+            task = cells[0].removesuffix(", 50k steps")
+        elif not cells:
+            task = None
+        elif task is not None and cells[0].endswith(" †"):
+            marked.add((task, cells[0].split(" (n=")[0]))
+    assert unfair and marked == {key for key in unfair if key[0] in ("Hopper-v5", "Walker2d-v5")}
+
+
 def test_the_docs_aggregate_table_is_the_reports(study: tuple[Path, dict]) -> None:
     """docs/reproduction.md's pooled table: per algorithm the report's IQM and mean with their
     bootstrap intervals (aggregate.csv), and the IQM recomputed here from the run files: each
