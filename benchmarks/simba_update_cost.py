@@ -19,18 +19,10 @@ import time
 import torch
 from step_cost import make_simba  # this folder's step-cost benchmark (run as a script)
 
-from benchsuite.fingerprint import cpu_model
+from benchsuite.fingerprint import cpu_model, native_bf16
 
 LEARNING_STARTS = 300
 """Environment steps collected before the first update (the buffer the batches come from)."""
-
-
-def native_bf16() -> bool | None:
-    """Whether oneDNN runs bfloat16 natively on this CPU (None: torch does not say)."""
-    try:
-        return bool(torch.ops.mkldnn._is_mkldnn_bf16_supported())
-    except (AttributeError, RuntimeError):
-        return None
 
 
 def update_seconds(precision: str, updates: int, env: str) -> list[float]:

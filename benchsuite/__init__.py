@@ -6,7 +6,7 @@ is re-exported here.
 """
 
 from benchsuite.config import param
-from benchsuite.errors import NonFiniteLossError, UserError
+from benchsuite.errors import NonFiniteLossError, RunWarning, UserError
 from benchsuite.plugins import (
     Agent,
     AlgorithmPlugin,
@@ -27,6 +27,7 @@ __all__ = [
     "EnvPlugin",
     "Metric",
     "NonFiniteLossError",
+    "RunWarning",
     "UserError",
     "load_replay_buffer",
     "param",

@@ -36,6 +36,16 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
+def native_bf16() -> bool | None:
+    """Whether torch's CPU kernels (oneDNN) run bfloat16 natively here (AMX or AVX512-BF16);
+    None when torch does not say. Without it, bfloat16 matrix products take a slow path: a
+    SimBa update about 44x the CPU time of fp32 (docs/performance.md)."""
+    try:
+        return bool(torch.ops.mkldnn._is_mkldnn_bf16_supported())
+    except (AttributeError, RuntimeError):
+        return None
+
+
 def _git_commit() -> str | None:
     here = Path(__file__).resolve().parent
     try:

@@ -15,6 +15,7 @@ import resource
 import socket
 import time
 import traceback
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,7 +26,7 @@ import torch
 from benchsuite import affinity, checkpoint, conditions, registry
 from benchsuite.checkpoint import CheckpointDamaged, CheckpointWriteError, HarnessState
 from benchsuite.config import from_dict
-from benchsuite.errors import NonFiniteLossError
+from benchsuite.errors import NonFiniteLossError, RunWarning
 from benchsuite.eta import RateMeter
 from benchsuite.fingerprint import fingerprint, machine
 from benchsuite.lock import RunLock
@@ -161,7 +162,17 @@ class ActiveRun:
         self.train_env = env_plugin.make(spec.env_id, spec.seed, "train", options)
         self.eval_env = env_plugin.make(spec.env_id, spec.seed + EVAL_SEED_OFFSET, "eval", options)
         ctx = BuildContext(env_info=self.env_info, seed=spec.seed, run_dir=self.dir)
-        self.agent: Agent = plugin.build(config, self.train_env, ctx)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", RunWarning)
+            self.agent: Agent = plugin.build(config, self.train_env, ctx)
+        for warning in caught:
+            if issubclass(warning.category, RunWarning):
+                if str(warning.message) not in self.notes:  # built again after a restart
+                    self.note(str(warning.message))
+            else:  # not for the run's record: on to the usual handling
+                warnings.warn_explicit(
+                    warning.message, warning.category, warning.filename, warning.lineno
+                )
 
     def resume_if_possible(self, restart_if_damaged: bool = False) -> None:
         """Continue from the newest checkpoint that verifies and loads (if any).

@@ -20,6 +20,7 @@ times per env step. This learner owns, as the reference code (SonyResearch/simba
 from __future__ import annotations
 
 import copy
+import warnings
 from collections.abc import Mapping
 from typing import Any
 
@@ -28,8 +29,10 @@ import torch
 
 from algorithms.simba.config import SimBaConfig
 from algorithms.simba.networks import SimBaActor, SimBaCritic
+from benchsuite import RunWarning
 from benchsuite.ensemble import Temperature, critic_mse, soft_target, soft_update_
 from benchsuite.ensemble.gaussian import squashed_sample
+from benchsuite.fingerprint import cpu_model, native_bf16
 from benchsuite.offpolicy import Batch, LearnerContext
 from benchsuite.running_stats import RunningMeanStd
 
@@ -51,6 +54,14 @@ class SimBaLearner:
         self.config = cfg
         actor_width, critic_width = cfg.hidden_dims()
         bf16 = cfg.precision == "bf16"
+        if bf16 and native_bf16() is False:
+            warnings.warn(
+                f"precision bf16 on a CPU without native bfloat16 ({cpu_model()}): a SimBa "
+                "update takes about 44x the CPU time of fp32 on such a CPU "
+                "(docs/performance.md); --set precision=fp32 unless that is what you measure",
+                RunWarning,
+                stacklevel=2,
+            )
         streams = ctx.streams
         self.actor = SimBaActor(
             ctx.obs_dim,

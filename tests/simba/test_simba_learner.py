@@ -255,6 +255,7 @@ def test_save_load_round_trip_continues_bit_for_bit(tmp_path):
     assert np.array_equal(a.act(obs), b.act(obs))
 
 
+@pytest.mark.filterwarnings("ignore::benchsuite.RunWarning")  # bf16 on a CPU without it
 @pytest.mark.parametrize("precision", ["fp32", "bf16"])
 def test_same_seed_same_run(precision):
     config = replace(SMALL, precision=precision)

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import json
 
+import pytest
 import yaml
 
+from algorithms.simba import learner as simba_learner
+from benchsuite import harness
+from benchsuite.fingerprint import native_bf16
 from benchsuite.results import read_jsonl
-from tests.conftest import run_dir
+from tests.conftest import one_spec, run_dir
 
 SMALL_SIMBA = [
     "--steps", "300", "--eval-every", "150", "--eval-episodes", "2",
@@ -32,6 +36,32 @@ def test_a_tiny_run_with_simba_keys_bf16_and_clipped_double_q(bench, tmp_path):
     assert 0 < metrics[-1]["ent_coef"] < 1
     summary = json.loads((rdir / "summary.json").read_text())
     assert summary["status"] == "done" and summary["steps_done"] == 300
+    # On a CPU without native bfloat16 the run says what bf16 costs there; with it, nothing.
+    slow = native_bf16() is False
+    assert any(BF16_NOTE in note for note in summary["notes"]) == slow
+    assert (BF16_NOTE in result.err.replace("\n", " ")) == slow
+
+
+BF16_NOTE = "precision bf16 on a CPU without native bfloat16"
+
+
+@pytest.mark.parametrize("native", [False, True])
+def test_bf16_without_native_support_is_a_note_of_the_run(tmp_path, monkeypatch, native):
+    """The learner's RunWarning reaches the run's notes (log.txt, summary.json), once, and
+    fp32 or a CPU with native bfloat16 adds none. No update runs: the budget ends before
+    learning starts."""
+    monkeypatch.setattr(simba_learner, "native_bf16", lambda: native)
+    for precision in ("bf16", "fp32"):
+        spec = one_spec(
+            tmp_path / precision, algo=["simba"], env=["Pendulum-v1"], steps=100,
+            eval_every=100, eval_episodes=1,
+            set={"learning_starts": 1000, "precision": precision, "critic_hidden_dim": 32},
+        )  # fmt: skip
+        summary = harness.execute(spec, threads=1)
+        assert summary.status == "done"
+        expected = precision == "bf16" and not native
+        assert [BF16_NOTE in note for note in summary.notes] == ([True] if expected else [])
+        assert (BF16_NOTE in (spec.run_dir / "log.txt").read_text()) == expected
 
 
 def test_out_of_range_and_unknown_values_are_refused_before_running(bench, tmp_path):
