@@ -68,10 +68,12 @@ def _bench(out: Path, *extra: str, algo: str = "td3") -> subprocess.CompletedPro
     )
 
 
-def _killed_at(step: int, out: Path, tmp_path: Path, algo: str = "td3") -> None:
+def _killed_at(
+    step: int, out: Path, tmp_path: Path, algo: str = "td3", args: list[str] = ARGS
+) -> None:
     """A grid whose run SIGKILLs its whole process group when training reaches ``step``."""
     proc = subprocess.run(
-        [*BENCH, "run", "--algo", algo, *ARGS, "--out", str(out)],
+        [*BENCH, "run", "--algo", algo, *args, "--out", str(out)],
         capture_output=True,
         start_new_session=True,
         env=_at_step_env(tmp_path, kill=step),
@@ -116,16 +118,22 @@ def test_sigkill_then_rerun_matches_uninterrupted_run(tmp_path, algo):
 
 
 def test_an_attempt_killed_before_its_checkpoint_leaves_no_machine(tmp_path):
-    """The machines of a run are those whose steps it kept: an attempt that resumed at 800 and
-    was killed again before its next checkpoint (1200) trained steps that were thrown away."""
+    """The machines of a run are those whose steps it kept: an attempt that resumed at 200 and
+    was killed again before its next checkpoint (400) trained steps that were thrown away."""
     out = tmp_path / "out"
-    for _ in range(2):  # killed at 1100 from 0, then again at 1100 after resuming at 800
-        _killed_at(1100, out, tmp_path)
-    rerun = _bench(out)
+    short = [*ARGS, "--steps", "600", "--checkpoint-every", "200"]  # the last value counts
+    for _ in range(2):  # killed at 300 from 0, then again at 300 after resuming at 200
+        _killed_at(300, out, tmp_path, args=short)
+    rerun = subprocess.run(
+        [*BENCH, "run", "--algo", "td3", *short, "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert rerun.returncode == 0, rerun.stderr
     summary = json.loads((_run_dir(out) / "summary.json").read_text())
     machines = summary["machines"]
-    assert [m["step"] for m in machines] == [0, 800]
+    assert [m["step"] for m in machines] == [0, 200]
     assert all(m["cpu"] == cpu_model() and m["torch_threads"] == 1 for m in machines)
 
 
