@@ -25,8 +25,10 @@ demo: $(STAMP)
 	$(BIN)/bench run benchsuite/experiments/demo.yaml
 	$(BIN)/bench report results/demo
 
+# The suite runs on every core (pytest-xdist, one torch thread per worker: tests/conftest.py),
+# worksteal balancing the few long tests; `python -m pytest tests/...` runs serially.
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist worksteal
 
 lint: $(STAMP)
 	$(BIN)/ruff check benchsuite algorithms envs tests benchmarks examples

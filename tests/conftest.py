@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,6 +35,14 @@ TINY = [
 """CLI options for a run that trains for a few seconds on a cheap task."""
 TD3_PENDULUM = ["--algo", "td3", "--env", "Pendulum-v1"]
 """The grid most CLI tests run: one td3 run on Pendulum."""
+
+
+def pytest_configure(config):
+    """Under pytest-xdist each worker is one of several processes sharing the cores: one torch
+    thread each, or the workers' thread pools contend (2 workers x 2 threads on 2 cores made
+    the in-process training tests up to 5x slower)."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        torch.set_num_threads(1)
 
 
 def box_algorithms() -> list[str]:
