@@ -223,7 +223,7 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
     from benchsuite.commands import record_call
     from benchsuite.executors.base import fair_order
     from benchsuite.memory import memory_warning
-    from benchsuite.progress import ProgressView
+    from benchsuite.progress import ProgressView, note_line
     from benchsuite.results import LOG_FILE, TO_RUN, RunState
 
     planned = ledger.plan(specs)
@@ -246,7 +246,7 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
         err_console.print(f"[yellow]warning:[/yellow] {escape(warning)}", highlight=False)
     todo = fair_order(todo)  # the order the executors start them in, shown as such
     record_call(todo, sys.argv[1:], Path.cwd())  # so bench status can say how to resume
-    with ProgressView(todo, console, concurrent) as view:
+    with ProgressView(todo, console, concurrent, notes_console=err_console) as view:
         queues = eta.write_queue(todo, concurrent, view.since)
         try:
             outcome = runner.run(todo, on_tick=view.tick)
@@ -261,9 +261,9 @@ def _run_grid(specs: list, runner: Any, concurrent: int, retry_failed: bool) -> 
         err_console.print(
             f"[red]failed[/red] {message} (see {spec.run_dir / LOG_FILE})", highlight=False
         )
-    for spec in outcome.specs.values():
-        for note in outcome.summaries[spec.run_id].notes:
-            err_console.print(f"[yellow]{escape(spec.label)}:[/yellow] {escape(note)}")
+    for spec in outcome.specs.values():  # the notes the live view had not printed yet
+        for note in view.unshown_notes(spec.run_id, outcome.summaries[spec.run_id].notes):
+            err_console.print(note_line(spec.label, note), highlight=False)
     for spec in outcome.locked:
         err_console.print(f"skipped {spec.label}: another process is running it")
     n_failed = len(outcome.by_state(RunState.FAILED))

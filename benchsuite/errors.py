@@ -21,7 +21,7 @@ class RunWarning(UserWarning):
     """What a plugin warns about while its agent is built, for the run's record: raise it with
     ``warnings.warn(message, benchsuite.RunWarning)`` (e.g. a setting that is slow on this
     machine). The harness adds the message to the run's notes: logged in ``log.txt``, kept in
-    ``summary.json: notes`` and printed by ``bench run`` when the run ends."""
+    ``summary.json: notes`` and printed by ``bench run`` as soon as the run has started."""
 
 
 def unknown_name_error(kind: str, name: str, known: Iterable[str]) -> UserError:

@@ -328,7 +328,8 @@ class ActiveRun:
         return self.state.time_wall_s + (time.perf_counter() - started)
 
     def write_status(self, state: RunState, last: dict[str, Any] | None = None) -> None:
-        """Rewrite ``status.json``: ``state``, the step, the last evaluation's figures."""
+        """Rewrite ``status.json``: ``state``, the step, the last evaluation's figures, the
+        notes so far."""
         write_status(
             self.dir,
             LiveStatus(
@@ -342,6 +343,7 @@ class ActiveRun:
                 rate_sps=None if self.rate is None else self.rate.rate_sps,
                 eval_return_mean=(last or {}).get(Metric.EVAL_RETURN_MEAN),
                 updated=time.time(),
+                notes=tuple(self.notes),
             ),
         )
 

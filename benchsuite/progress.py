@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 from rich.console import Console, Group
 from rich.live import Live
+from rich.markup import escape
 from rich.progress_bar import ProgressBar
 from rich.table import Table
 from rich.text import Text
@@ -31,6 +32,11 @@ from benchsuite.results import ENDED, RunSpec, RunState, peek_status
 
 PLAIN_EVERY_S = 60.0
 """Seconds between progress blocks in plain-line output."""
+
+
+def note_line(label: str, note: str) -> str:
+    """How ``bench run`` prints a run's note (rich markup, the texts escaped)."""
+    return f"[yellow]{escape(label)}:[/yellow] {escape(note)}"
 
 
 def grid_summary(grid: GridProgress, workers: int) -> str:
@@ -107,9 +113,13 @@ class ProgressView:
         console: Console,
         workers: int = 1,
         plain_every_s: float = PLAIN_EVERY_S,
+        notes_console: Console | None = None,
     ) -> None:
         self.specs = specs
         self.console = console
+        self.notes_console = notes_console or console
+        self.notes_shown: dict[str, int] = {}
+        """Per run id: how many of this attempt's notes have been printed."""
         self.workers = workers
         self.plain_every_s = plain_every_s
         self.since = time.time()
@@ -125,6 +135,7 @@ class ProgressView:
         return self
 
     def tick(self) -> None:
+        self._print_new_notes()
         if self.live is not None:
             self.live.update(status_table(self.specs, self.since, self.workers), refresh=True)
             return
@@ -135,6 +146,22 @@ class ProgressView:
             progress = [progress_of(spec, self.since) for spec in self.specs]
             for line in plain_block(progress, self.workers):
                 self.console.print(line, markup=False, highlight=False)
+
+    def _print_new_notes(self) -> None:
+        """Each note a run of this grid adds to its ``status.json``, printed once, as it
+        appears (a status older than the grid is a previous attempt's: its notes were told)."""
+        for spec in self.specs:
+            status = peek_status(spec.run_dir)
+            if status is None or (status.updated or 0) < self.since:
+                continue
+            shown = self.notes_shown.get(spec.run_id, 0)
+            for note in status.notes[shown:]:
+                self.notes_console.print(note_line(spec.label, note), highlight=False)
+            self.notes_shown[spec.run_id] = max(shown, len(status.notes))
+
+    def unshown_notes(self, run_id: str, notes: Sequence[str]) -> Sequence[str]:
+        """Those of a run's ``notes`` (its summary's) not printed while the grid ran."""
+        return notes[self.notes_shown.get(run_id, 0) :]
 
     def _finish_lines(self) -> None:
         for spec in self.specs:

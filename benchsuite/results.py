@@ -452,6 +452,12 @@ class LiveStatus:
     eval_return_mean: float | None = None
     updated: float | None = None
     """Unix time of the write."""
+    notes: tuple[str, ...] = ()
+    """This attempt's notes so far (``RunSummary.notes`` once it ends): the live view prints
+    each as it appears, so a warning given when the run is built is not held back for hours."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "notes", tuple(self.notes))
 
     def to_json(self) -> dict[str, Any]:
         """The content of ``status.json``."""

@@ -313,6 +313,38 @@ def test_bench_status_folds_long_run_labels_on_a_narrow_terminal(
     assert rich_first_column(result.out) == "".join(f"{s.experiment}/{s.label}" for s in specs)
 
 
+@pytest.mark.parametrize("terminal", [False, True])
+def test_a_runs_notes_are_printed_once_as_they_appear(tmp_path: Path, terminal: bool) -> None:
+    """A note reaches the user while the run trains (a warning given when the agent was built
+    is not held back for hours), once; what the view did not print, the grid's end prints."""
+    specs = [one_spec(tmp_path, algo=["td3"], env=["Pendulum-v1"], seed_list=[s], steps=1000)
+             for s in (0, 1)]
+    for spec in specs:
+        prepare_run_dir(spec)
+    out, notes = io.StringIO(), io.StringIO()
+    view = ProgressView(
+        specs, Console(file=out, width=200, force_terminal=terminal, color_system=None),
+        plain_every_s=3600, notes_console=Console(file=notes, width=200),
+    )  # fmt: skip
+    # seed-1's status is a previous attempt's (older than the grid): its notes were told then.
+    write_json(specs[1].run_dir / STATUS_FILE, {"state": "interrupted", "notes": ["old"],
+                                                "updated": view.since - 60})
+    with view:
+        _status(specs[0], state="running", step=0, notes=["bf16 is slow here"])
+        view.tick()
+        view.tick()
+        _status(specs[0], state="running", step=500, notes=["bf16 is slow here", "resumed"])
+        view.tick()
+    assert notes.getvalue().splitlines() == [
+        "Pendulum-v1/td3/seed-0: bf16 is slow here",
+        "Pendulum-v1/td3/seed-0: resumed",
+    ]
+    assert "bf16" not in out.getvalue()
+    ended = ("bf16 is slow here", "resumed", "checkpoint kept")
+    assert view.unshown_notes(specs[0].run_id, ended) == ("checkpoint kept",)
+    assert view.unshown_notes(specs[1].run_id, ("old",)) == ("old",)
+
+
 def test_live_view_folds_long_run_labels_on_a_narrow_terminal(tmp_path: Path) -> None:
     from benchsuite.progress import status_table
 

@@ -98,8 +98,12 @@ def test_summary_round_trip_keeps_every_field() -> None:
 
 
 def test_status_round_trip() -> None:
-    status = LiveStatus(RunState.RUNNING, "abc", 12, "node", 500, 1000, 40.0, 35.5, -150.0, 9.0)
+    status = LiveStatus(
+        RunState.RUNNING, "abc", 12, "node", 500, 1000, 40.0, 35.5, -150.0, 9.0, ["slow here"]
+    )
+    assert status.notes == ("slow here",)
     assert LiveStatus.from_json(json.loads(json.dumps(status.to_json()))) == status
+    assert LiveStatus.from_json({"state": "running"}).notes == ()  # written before notes were
     assert list(status.to_json()) == [f.name for f in dataclasses.fields(LiveStatus)]
 
 

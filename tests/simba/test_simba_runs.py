@@ -39,7 +39,8 @@ def test_a_tiny_run_with_simba_keys_bf16_and_clipped_double_q(bench, tmp_path):
     # On a CPU without native bfloat16 the run says what bf16 costs there; with it, nothing.
     slow = native_bf16() is False
     assert any(BF16_NOTE in note for note in summary["notes"]) == slow
-    assert (BF16_NOTE in result.err.replace("\n", " ")) == slow
+    # Printed once: by the live view as the run started, or else when the grid ended.
+    assert result.err.replace("\n", " ").count(BF16_NOTE) == int(slow)
 
 
 BF16_NOTE = "precision bf16 on a CPU without native bfloat16"
