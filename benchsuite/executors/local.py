@@ -2,6 +2,8 @@
 
 Each run gets its own process, so a crash, a NaN or a kill in one never touches the others;
 a process that dies without writing ``summary.json`` is recorded as killed (or timed out).
+A run process dies with its ``bench run`` (:func:`die_with_parent`): a SIGKILLed or OOM-killed
+grid leaves no orphan training on, only runs to resume.
 Ctrl-C / SIGTERM: the first asks every running run to checkpoint and stop (they are marked
 interrupted and resume on the next ``bench run``); the second kills them at once. A SIGTERM
 repeated within :data:`REPEATED_TERM_S` of the first is the same request, not a second one:
@@ -19,6 +21,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import signal
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -56,9 +59,35 @@ LOCKED_EXIT = 75
 """A run process's exit status when another process holds the run's lock (EX_TEMPFAIL)."""
 
 
-def _child(spec: RunSpec, threads: int, cores: list[int] | None, exclusive: bool) -> None:
+PARENT_POLL_S = 0.5
+"""How often a run process checks that the `bench run` that started it is still there."""
+
+
+def die_with_parent(parent: int, poll_s: float = PARENT_POLL_S) -> threading.Thread:
+    """SIGKILL this process as soon as its parent is no longer ``parent`` (the `bench run` was
+    SIGKILLed or OOM-killed, so the process was handed to another parent).
+
+    An orphaned run would train on unseen, record nothing the grid counts, take a core and hold
+    the run's lock against the next `bench run`. Dying as the whole grid would have leaves the
+    run where a kill of the process group does: the next `bench run` resumes it from its last
+    checkpoint. A watcher thread, not ``PR_SET_PDEATHSIG``: the same on every POSIX system."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(poll_s)
+        os.kill(os.getpid(), signal.SIGKILL)
+
+    watcher = threading.Thread(target=watch, name="die-with-parent", daemon=True)
+    watcher.start()
+    return watcher
+
+
+def _child(
+    spec: RunSpec, threads: int, cores: list[int] | None, exclusive: bool, parent: int
+) -> None:
     from benchsuite import harness
 
+    die_with_parent(parent)
     # The parent forwards stop requests; a terminal Ctrl-C reaches the child directly too.
     if harness.execute(spec, threads, True, cores, exclusive) is None:
         os._exit(LOCKED_EXIT)
@@ -143,7 +172,8 @@ class LocalExecutor:
             while queue and len(self._running) < workers and not (self.stopping or self.halted):
                 spec, attempt = queue.pop(0)
                 slot = min(set(range(workers)) - {r.slot for r in self._running.values()})
-                args = (spec, threads, cores[slot] if cores else None, self.exclusive)
+                slot_cores = cores[slot] if cores else None
+                args = (spec, threads, slot_cores, self.exclusive, os.getpid())
                 proc = ctx.Process(target=_child, args=args, name=spec.label)
                 clear_stop(spec.run_dir)
                 proc.start()

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import psutil
 import pytest
 
 from benchsuite import registry
@@ -69,14 +70,20 @@ def _bench(out: Path, *extra: str, algo: str = "td3") -> subprocess.CompletedPro
 
 
 def _killed_at(
-    step: int, out: Path, tmp_path: Path, algo: str = "td3", args: list[str] = ARGS
+    step: int,
+    out: Path,
+    tmp_path: Path,
+    algo: str = "td3",
+    args: list[str] = ARGS,
+    hook: str = "kill",
 ) -> None:
-    """A grid whose run SIGKILLs its whole process group when training reaches ``step``."""
+    """A grid whose run SIGKILLs its whole process group (``hook="kill"``) or only its
+    `bench run` (``"orphan"``) when training reaches ``step``."""
     proc = subprocess.run(
         [*BENCH, "run", "--algo", algo, *args, "--out", str(out)],
         capture_output=True,
         start_new_session=True,
-        env=_at_step_env(tmp_path, kill=step),
+        env=_at_step_env(tmp_path, **{hook: step}),
         timeout=300,
     )
     assert proc.returncode == -signal.SIGKILL, proc.stderr
@@ -135,6 +142,41 @@ def test_an_attempt_killed_before_its_checkpoint_leaves_no_machine(tmp_path):
     machines = summary["machines"]
     assert [m["step"] for m in machines] == [0, 200]
     assert all(m["cpu"] == cpu_model() and m["torch_threads"] == 1 for m in machines)
+
+
+def _gone(pid: int) -> bool:
+    """The process has exited (a zombie counts: its parent is gone and nobody may reap it)."""
+    try:
+        return psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return True
+
+
+def test_a_run_dies_with_its_sigkilled_bench_run_and_resumes(tmp_path):
+    """`kill -9` of the `bench run` alone (not its process group), as the OOM killer or a
+    person does: its run process must not train on as an orphan (unseen, on a core, holding
+    the run's lock); it dies too, and the next `bench run` resumes from the last checkpoint.
+    The run SIGKILLs its parent when training reaches step 1200 (before that step's
+    evaluation and checkpoint) and then waits there; an orphan would go on after 120 s."""
+    out = tmp_path / "out"
+    _killed_at(1100, out, tmp_path, hook="orphan")
+    folder = _run_dir(out)
+    assert (folder / "orphaned").exists()  # the parent was killed at step 1200
+    pid = json.loads((folder / "status.json").read_text())["pid"]
+    deadline = time.monotonic() + 300  # a bound for a hung process, not a pace
+    while not _gone(pid):
+        assert time.monotonic() < deadline, "the orphaned run process is still alive"
+        time.sleep(0.1)
+    assert not (folder / "summary.json").exists()
+    assert [m["step"] for m in _evals(out)] == [200, 400, 600, 800, 1000]
+
+    rerun = _bench(out)
+    assert rerun.returncode == 0, rerun.stderr
+    assert "1 resuming" in rerun.stdout
+    assert [m["step"] for m in _evals(out)] == list(range(200, 1601, 200))
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["status"] == "done" and summary["steps_done"] == 1600
+    assert [m["step"] for m in summary["machines"]] == [0, 800]
 
 
 def test_sigterm_checkpoints_marks_interrupted_and_resumes(tmp_path):
