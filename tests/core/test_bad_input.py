@@ -176,3 +176,30 @@ def test_algo_filter_leaves_other_config_blocks_unused():
     assert runs[0].config["gamma"] == 0.99
     sac = expand(build_experiment(file_fields, {"algo": ["sac"]}))
     assert sac[0].config["gamma"] == 0.9
+
+
+def test_runs_one_level_up_are_refused_not_rerun(bench, tmp_path):
+    """--out naming the experiment folder itself, or a folder its runs were copied into without
+    it (`cp -r study/. OUT/`): the grid would start finished runs again from step 0 beside the
+    originals; it is refused with the fix, and nothing is written."""
+    grid = ["run", "--algo", "td3", "--env", "Pendulum-v1", *TINY]
+    assert bench(*grid, "--out", str(tmp_path / "r")).code == 0
+    experiment_folder = tmp_path / "r" / "default"
+
+    as_out = bench(*grid, "--out", str(experiment_folder))
+    message = " ".join(as_out.err.split())
+    assert as_out.code == 2, as_out.err
+    assert "without the experiment folder 'default'" in message
+    assert f"give --out {tmp_path / 'r'}" in message
+    assert not (experiment_folder / "default").exists()
+
+    copied = tmp_path / "copied"
+    copied.mkdir()
+    experiment_folder.joinpath("Pendulum-v1").rename(copied / "Pendulum-v1")
+    result = bench(*grid, "--out", str(copied))
+    assert result.code == 2, result.err
+    assert f"into {copied / 'default'}/" in " ".join(result.err.split())
+    assert sorted(p.name for p in copied.iterdir()) == ["Pendulum-v1"]
+    (copied / "default").mkdir()
+    (copied / "Pendulum-v1").rename(copied / "default" / "Pendulum-v1")  # the fix it gives
+    assert "1 already done" in bench(*grid, "--out", str(copied)).out
