@@ -63,7 +63,7 @@ PARENT_POLL_S = 0.5
 """How often a run process checks that the `bench run` that started it is still there."""
 
 
-def die_with_parent(parent: int, poll_s: float = PARENT_POLL_S) -> threading.Thread:
+def die_with_parent(parent: int, poll_s: float = PARENT_POLL_S) -> None:
     """SIGKILL this process as soon as its parent is no longer ``parent`` (the `bench run` was
     SIGKILLed or OOM-killed, so the process was handed to another parent).
 
@@ -77,9 +77,7 @@ def die_with_parent(parent: int, poll_s: float = PARENT_POLL_S) -> threading.Thr
             time.sleep(poll_s)
         os.kill(os.getpid(), signal.SIGKILL)
 
-    watcher = threading.Thread(target=watch, name="die-with-parent", daemon=True)
-    watcher.start()
-    return watcher
+    threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
 
 
 def _child(
