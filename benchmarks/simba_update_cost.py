@@ -25,18 +25,20 @@ LEARNING_STARTS = 300
 """Environment steps collected before the first update (the buffer the batches come from)."""
 
 
-def update_seconds(precision: str, updates: int, env: str) -> list[float]:
-    """Process CPU seconds of each of ``updates`` SimBa updates in ``precision``."""
+def update_seconds(precision: str, updates: int, env: str) -> tuple[list[float], list[float]]:
+    """Process CPU seconds and wall seconds of each of ``updates`` SimBa updates in
+    ``precision`` (the wall clock is what more ``--threads`` can shorten)."""
     learn = make_simba(env, LEARNING_STARTS, 0, precision)
     agent = learn.__self__  # the agent whose learn() the factory returns
     learn(LEARNING_STARTS + 1)  # fills the buffer and makes the first (untimed) updates
-    seconds = []
+    seconds, walls = [], []
     for _ in range(updates):
         batch = agent.sample_batch()
-        start = time.process_time()
+        start, wall = time.process_time(), time.perf_counter()
         agent.learner.update(batch)
         seconds.append(time.process_time() - start)
-    return seconds
+        walls.append(time.perf_counter() - wall)
+    return seconds, walls
 
 
 def main() -> None:
@@ -52,10 +54,11 @@ def main() -> None:
           f"threads {args.threads}, {args.env}")
     medians = {}
     for precision in ("fp32", "bf16"):
-        seconds = update_seconds(precision, args.updates, args.env)
+        seconds, walls = update_seconds(precision, args.updates, args.env)
         medians[precision] = statistics.median(seconds)
         shown = ", ".join(f"{s:.3f}" for s in seconds)
-        print(f"{precision}: median {medians[precision]:.3f} CPU-s per update ({shown})")
+        print(f"{precision}: median {medians[precision]:.3f} CPU-s per update ({shown}); "
+              f"median wall {statistics.median(walls):.3f} s")
     print(f"bf16 / fp32 CPU-seconds per update: {medians['bf16'] / medians['fp32']:.2f}")
 
 
