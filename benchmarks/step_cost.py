@@ -178,15 +178,14 @@ def make_pmoe(
     return build_pmoe(config, env, _context(env_id, env, seed)).learn
 
 
-def on_mkl(learn: Callable[[int], None]) -> Callable[[int], None]:
-    """``learn`` with every native GEMM on MKL (``benchsuite.nets.gemm``'s ``mkl`` backend)."""
-    from benchsuite.nets import gemm
+def on_backend(learn: Callable[[int], None], name: str) -> Callable[[int], None]:
+    """``learn`` with every native GEMM on ``benchsuite.nets.gemm``'s backend ``name``."""
 
-    def learn_on_mkl(n_steps: int) -> None:
-        with gemm.using("mkl"):
+    def learn_on_backend(n_steps: int) -> None:
+        with gemm.using(name):
             learn(n_steps)
 
-    return learn_on_mkl
+    return learn_on_backend
 
 
 Factory = Callable[[argparse.Namespace], Callable[[int], None]]
@@ -289,10 +288,17 @@ def main() -> None:
         help="keep subnormal floats (the harness flushes them for every run alike)",
     )
     parser.add_argument(
+        "--with-gemm",
+        choices=["mkl", "onednn"],
+        help="add a contender: AEAP N=1 with every native GEMM on this backend of "
+        "benchsuite.nets.gemm, beside the backend this CPU chose",
+    )
+    parser.add_argument(
         "--with-mkl-gemm",
-        action="store_true",
-        help="add a contender: AEAP N=1 with every GEMM on MKL (benchsuite.nets.gemm's mkl "
-        "backend), beside the backend this CPU chose",
+        dest="with_gemm",
+        action="store_const",
+        const="mkl",
+        help="the same as --with-gemm mkl",
     )
     parser.add_argument(
         "--with-torch-adam",
@@ -317,11 +323,12 @@ def main() -> None:
         group_factories, group_ratios = GROUPS[group]()
         factories.update(group_factories)  # a contender in two groups is built once
         ratios.extend(group_ratios)
-    if args.with_mkl_gemm:
-        factories["AEAP N=1 MKL GEMMs"] = lambda a: on_mkl(
-            make_aeap(a.env, a.learning_starts, a.seed, 1)
+    if args.with_gemm:
+        other = f"AEAP N=1 {args.with_gemm} GEMMs"
+        factories[other] = lambda a: on_backend(
+            make_aeap(a.env, a.learning_starts, a.seed, 1), a.with_gemm
         )
-        ratios.append(("N=1 / N=1 on MKL GEMMs", "AEAP N=1", "AEAP N=1 MKL GEMMs", 0.0))
+        ratios.append((f"N=1 / N=1 on {args.with_gemm} GEMMs", "AEAP N=1", other, 0.0))
     if args.with_torch_adam:
         factories["AEAP N=1 torch.optim.Adam"] = lambda a: make_aeap(
             a.env, a.learning_starts, a.seed, 1, torch_adam=True
