@@ -78,8 +78,8 @@ def cache_dir() -> Path:
 
 
 def cache_key(spec: RunSpec, threads: int, cpu: str) -> dict[str, Any]:
-    """What a calibration of ``spec`` at ``threads`` torch threads on CPU model ``cpu`` is
-    valid for (as JSON would give it back)."""
+    """What a calibration of ``spec`` at ``threads`` torch threads on a CPU of kind ``cpu``
+    (:func:`benchsuite.run.fingerprint.cpu_kind`) is valid for (as JSON would give it back)."""
     key = {
         "protocol": PROTOCOL,
         "cpu": cpu,
@@ -111,9 +111,9 @@ def calibrated(
     a new one (``run``: the measurement, default :func:`run_subprocess`), then cached.
     CalibrationError when it cannot measure."""
     if cpu is None:
-        from benchsuite.run.fingerprint import cpu_model
+        from benchsuite.run.fingerprint import cpu_kind
 
-        cpu = cpu_model()
+        cpu = cpu_kind()
     key = cache_key(spec, threads, cpu)
     path = cache_path(key)
     cached = None if refresh else _read_cache(path)

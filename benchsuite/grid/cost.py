@@ -11,13 +11,15 @@ A run's cost has three phases, each priced from measurements, never from numbers
 The per-step costs of an arm on an environment (:class:`StepCosts`) come from, in this order:
 
 1. runs recorded under the results folder with the same plugin, environment, resolved config
-   and env options, trained on this CPU model (``summary.json: machines``, else
-   ``fingerprint.cpu``): their ``metrics.jsonl`` has the cumulative training CPU seconds at
+   and env options, trained on a CPU of this kind (``summary.json: machines``, else the
+   fingerprint's; :func:`benchsuite.store.results.cpu_kind`: model name, family and model,
+   vector ISA, since a model name alone does not tell a Zen 1 from a Zen 5): their
+   ``metrics.jsonl`` has the cumulative training CPU seconds at
    every evaluation (:func:`recorded_runs`);
 2. else a calibration on this machine (:mod:`benchsuite.grid.calibration`: a few hundred learning
-   steps in a subprocess, cached per CPU model, package versions and config);
+   steps in a subprocess, cached per CPU kind, package versions and config);
 3. with calibration off, or failed: the closest recorded runs, same plugin and environment,
-   the fewest config keys different, this CPU model first (:func:`closest_recorded`); the
+   the fewest config keys different, this CPU kind first (:func:`closest_recorded`); the
    source then names what differs.
 
 Ranges: a per-step learning cost's low and high are the :data:`RANGE_PERCENTILES` of the
@@ -252,9 +254,7 @@ def recorded_runs(root: Path, pairs: set[tuple[str, str]]) -> list[RecordedRun]:
         plugin = str(config.get("plugin") or config.get("algo"))
         if (plugin, config.get("env")) not in pairs:
             continue
-        machines = [(m.step, m.cpu) for m in (summary.machines or ())] if summary else []
-        printed = (summary.fingerprint or {}).get("cpu") if summary else None
-        intervals = _intervals(run_dir, machines, printed)
+        intervals = _intervals(run_dir, list(summary.cpu_kinds()) if summary else [])
         if intervals:
             found.append(
                 RecordedRun(
@@ -271,15 +271,14 @@ def recorded_runs(root: Path, pairs: set[tuple[str, str]]) -> list[RecordedRun]:
     return found
 
 
-def _intervals(
-    run_dir: Path, machines: list[tuple[int, str]], fallback_cpu: str | None
-) -> list[Interval]:
+def _intervals(run_dir: Path, machines: list[tuple[int, str]]) -> list[Interval]:
     """The evaluation intervals of ``run_dir``'s ``metrics.jsonl`` (lines without training CPU
-    seconds are passed over), each with the CPU model that trained it from its start."""
+    seconds are passed over), each with the CPU kind that trained it from its start
+    (``machines``: ``(from step, kind)``, :meth:`RunSummary.cpu_kinds`)."""
 
     def cpu_at(step: int) -> str | None:
         earlier = [cpu for start, cpu in machines if start <= step]
-        return earlier[-1] if earlier else fallback_cpu
+        return earlier[-1] if earlier else None
 
     out, last = [], (0, 0.0, 0.0, 0.0)
     for record in read_jsonl(run_dir / METRICS_FILE):
@@ -304,7 +303,7 @@ class RecordedMatch:
     differs: list[str]
     """Config keys (``env_options.KEY`` for env options) whose values differ."""
     same_cpu: bool
-    """Whether some of them trained on this CPU model."""
+    """Whether some of them trained on a CPU of this kind."""
 
     @property
     def exact(self) -> bool:
@@ -407,13 +406,14 @@ def step_costs(
 ) -> dict[Arm, StepCosts | str]:
     """Per cell of ``arms`` (one run each), its step costs by the order of the module's
     docstring, or why it has none. ``measure``: the calibration (default
-    :func:`benchsuite.grid.calibration.calibrated`); ``cpu``: this machine's CPU model."""
+    :func:`benchsuite.grid.calibration.calibrated`); ``cpu``: this machine's CPU kind
+    (:func:`benchsuite.run.fingerprint.cpu_kind`)."""
     if measure is None:
         from benchsuite.grid.calibration import calibrated as measure
     if cpu is None:
-        from benchsuite.run.fingerprint import cpu_model
+        from benchsuite.run.fingerprint import cpu_kind
 
-        cpu = cpu_model()
+        cpu = cpu_kind()
     recorded = recorded_runs(root, {(s.plugin_name, s.env_id) for s in arms})
     out: dict[Arm, StepCosts | str] = {}
     for spec in arms:

@@ -13,9 +13,10 @@ done runs, on average,
   divided by this one's exceeds :data:`SHARE_RATIO_LIMIT`; or
 - ran beside clearly more runs of their grid than the least crowded algorithm: the mean
   co-runner count exceeds the lowest by more than :data:`CO_RUNNER_GAP_LIMIT`; or
-- trained, all or in part, on another CPU model than most of the task's runs did (a run's
-  ``summary.json: machines``; a run resumed on another machine met two): on either clock,
-  since a CPU-second of another CPU is another unit.
+- trained, all or in part, on another CPU kind than most of the task's runs did (a run's
+  ``summary.json: machines``; a run resumed on another machine met two; the kind is the model
+  name with family, model and vector ISA, as two CPUs a virtual machine names alike can differ
+  2x): on either clock, since a CPU-second of another CPU is another unit.
 
 Only the disadvantaged side is marked: its wall-clock is inflated by its conditions, the
 other's is not (for the CPU rule: the runs on the task's less usual CPU). Algorithms without
@@ -99,16 +100,13 @@ def co_runners(run: Run) -> float:
 
 
 def cpu_models(run: Run) -> tuple[str, ...]:
-    """The CPU models that trained ``run``, in the order it met them: its summary's machines;
-    for a run finished before those were recorded, the CPU of the process that finished it
-    (``fingerprint.cpu``); none without a summary."""
-    summary = run.summary
-    if summary is None:
+    """The CPU kinds that trained ``run`` (:func:`benchsuite.store.results.cpu_kind`: model
+    name, family and model, vector ISA where recorded), in the order it met them: its
+    summary's machines; for a run finished before those were recorded, the CPU of the process
+    that finished it (its fingerprint); none without a summary."""
+    if run.summary is None:
         return ()
-    if summary.machines:
-        return tuple(dict.fromkeys(m.cpu for m in summary.machines))
-    cpu = (summary.fingerprint or {}).get("cpu")
-    return (cpu,) if isinstance(cpu, str) else ()
+    return tuple(dict.fromkeys(kind for _, kind in run.summary.cpu_kinds()))
 
 
 def is_exclusive(run: Run) -> bool:

@@ -15,6 +15,7 @@ import torch
 from benchsuite.nets import gemm
 from benchsuite.nets.hardware import cpu_facts
 from benchsuite.run import pinning as affinity
+from benchsuite.store import results
 
 PACKAGES = (
     "benchsuite",
@@ -36,6 +37,13 @@ def cpu_model() -> str:
     except OSError:
         pass
     return platform.processor() or "unknown"
+
+
+def cpu_kind() -> str:
+    """This CPU's kind (:func:`benchsuite.store.results.cpu_kind`): what runs, calibrations and
+    reports compare timings under."""
+    facts = cpu_facts()
+    return results.cpu_kind(cpu_model(), facts.family, facts.model, facts.isa)
 
 
 def native_bf16() -> bool | None:
@@ -85,6 +93,7 @@ def fingerprint(pinned_cores: list[int] | None = None) -> dict[str, Any]:
         "python": platform.python_version(),
         "platform": platform.platform(),
         "cpu": cpu_model(),
+        "cpu_kind": cpu_kind(),
         "cpu_count": os.cpu_count(),
         "memory_gb": round(psutil.virtual_memory().total / 2**30, 1),
         "torch_threads": torch.get_num_threads(),
@@ -107,4 +116,5 @@ def machine(step: int) -> dict[str, Any]:
         "hostname": platform.node(),
         "cpu_count": os.cpu_count(),
         "torch_threads": torch.get_num_threads(),
+        "cpu_kind": cpu_kind(),
     }

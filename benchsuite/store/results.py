@@ -359,6 +359,14 @@ class Machine:
     hostname: str | None = None
     cpu_count: int | None = None
     torch_threads: int | None = None
+    cpu_kind: str | None = field(default=None, metadata={OMITTED_WHEN_NONE: True})
+    """The CPU's kind (:func:`cpu_kind`: model name, family, model, vector ISA); None in records
+    written before it was recorded."""
+
+    @property
+    def kind(self) -> str:
+        """What tells this CPU from others: :attr:`cpu_kind`, else the model name alone."""
+        return self.cpu_kind or self.cpu
 
     def to_json(self) -> dict[str, Any]:
         return _to_json(self)
@@ -366,6 +374,34 @@ class Machine:
     @classmethod
     def from_json(cls, data: Any, source: Path | str = SUMMARY_FILE) -> Machine:
         return _from_json(cls, data, source)
+
+
+def cpu_kind(model_name: str, family: int | None, model: int | None, isa: str | None) -> str:
+    """The name under which timings are compared: CPU-seconds of two CPUs of one kind are one
+    unit. A model name alone does not tell CPUs apart (virtual machines report ``AMD EPYC``
+    for a Zen 1 and a Zen 5, whose steps differ 2x), so the vendor's family and model (the
+    microarchitecture) and torch's vector ISA (``AVX2``, ``AVX512``: which kernels run) are
+    added where known: ``AMD EPYC (family 23 model 1, AVX2)``."""
+    details = [f"family {family} model {model}"] if family is not None and model is not None else []
+    details += [isa] if isa else []
+    return f"{model_name} ({', '.join(details)})" if details else model_name
+
+
+def fingerprint_cpu_kind(fingerprint: Mapping[str, Any] | None) -> str | None:
+    """The CPU kind of a summary's ``fingerprint`` (the process that wrote it): its
+    ``cpu_kind``, else one made from its ``cpu_facts``, else its ``cpu`` model name alone
+    (fingerprints written before either); None without a CPU."""
+    if not fingerprint:
+        return None
+    recorded = fingerprint.get("cpu_kind")
+    if isinstance(recorded, str):
+        return recorded
+    facts = fingerprint.get("cpu_facts")
+    name = fingerprint.get("cpu")
+    if isinstance(facts, Mapping) and isinstance(facts.get("model_name"), str):
+        family, model, isa = facts.get("family"), facts.get("model"), facts.get("isa")
+        return cpu_kind(facts["model_name"], family, model, isa)
+    return name if isinstance(name, str) else None
 
 
 def _machines(value: Any) -> tuple[Machine, ...]:
@@ -434,6 +470,15 @@ class RunSummary:
     def to_json(self) -> dict[str, Any]:
         """The content of ``summary.json``."""
         return _to_json(self)
+
+    def cpu_kinds(self) -> tuple[tuple[int, str], ...]:
+        """``(from step, CPU kind)`` of each machine that trained the run, in order
+        (:attr:`Machine.kind`); for a run whose summary names no machines, the kind of the
+        process that wrote it from step 0 (:func:`fingerprint_cpu_kind`); empty if neither."""
+        if self.machines:
+            return tuple((m.step, m.kind) for m in self.machines)
+        kind = fingerprint_cpu_kind(self.fingerprint)
+        return ((0, kind),) if kind else ()
 
     @classmethod
     def from_json(cls, data: Any, source: Path | str = SUMMARY_FILE) -> RunSummary:

@@ -19,6 +19,7 @@ from benchsuite.store.results import (
     Machine,
     RunState,
     RunSummary,
+    cpu_kind,
     prepare_run_dir,
     read_jsonl,
     write_summary,
@@ -283,7 +284,7 @@ def test_the_calibration_subprocess_measures_a_real_run(tmp_path: Path, monkeypa
 # -- through the CLI ------------------------------------------------------------------------------
 def _stand_in_calibration(monkeypatch, tmp_path: Path) -> list:
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
-    monkeypatch.setattr(fingerprint, "cpu_model", lambda: "CPU-T")
+    monkeypatch.setattr(fingerprint, "cpu_kind", lambda: "CPU-T")
     calls: list = []
 
     def run(request):
@@ -399,3 +400,38 @@ def test_a_run_prints_the_estimate_first_and_its_eta_goes_by_it(
     (plans,) = queued
     (plan,) = plans.values()
     assert plan.learning_s == pytest.approx(2.0)  # the stand-in measurement's 2 s a step
+
+
+def test_a_model_name_alone_is_not_this_cpu_when_the_kinds_differ(tmp_path: Path) -> None:
+    """Runs recorded on an "AMD EPYC" of another microarchitecture (its kind, family 26 model
+    2, is recorded) are not taken for this "AMD EPYC" (family 23 model 1): calibration runs."""
+    zen5, zen1 = cpu_kind("AMD EPYC", 26, 2, "AVX512"), cpu_kind("AMD EPYC", 23, 1, "AVX2")
+    recorded = _spec(tmp_path / "rec", 0, steps=400, eval_every=100)
+    prepare_run_dir(recorded)
+    machines = (Machine(0, "AMD EPYC", cpu_kind=zen5),)
+    write_summary(recorded.run_dir, RunSummary(recorded.run_id, RunState.DONE, machines=machines))
+    records = [{"step": s, "time_train_cpu_s": c, "time_train_s": c, "time_eval_s": e}
+               for s, c, e in LINES]  # fmt: skip
+    (recorded.run_dir / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in records))
+    measured = StepCosts(0.001, Spread(0.05, 0.05, 0.05), 0.5, wall_per_cpu=1.0, source="new")
+    spec = _spec(tmp_path)
+    found = cost.step_costs([spec], tmp_path / "rec", measure=lambda *a: measured, cpu=zen1)
+    assert found[("Pendulum-v1", "td3")] is measured
+    same = cost.step_costs([spec], tmp_path / "rec", measure=_never, cpu=zen5)
+    source = same[("Pendulum-v1", "td3")].source
+    assert source == "1 recorded run (default/Pendulum-v1/td3) on this CPU"
+
+
+def test_summaries_before_machines_were_recorded_give_their_fingerprints_kind() -> None:
+    facts = {"model_name": "AMD EPYC", "family": 23, "model": 1, "isa": "AVX2"}
+    assert RunSummary("r", RunState.DONE, fingerprint={"cpu": "AMD EPYC", "cpu_facts": facts}
+                      ).cpu_kinds() == ((0, "AMD EPYC (family 23 model 1, AVX2)"),)  # fmt: skip
+    assert RunSummary("r", RunState.DONE, fingerprint={"cpu": "Intel Xeon"}).cpu_kinds() == (
+        (0, "Intel Xeon"),
+    )
+    assert RunSummary("r", RunState.DONE).cpu_kinds() == ()
+    resumed = (Machine(0, "Intel Xeon"), Machine(500, "AMD EPYC", cpu_kind="AMD EPYC (AVX2)"))
+    assert RunSummary("r", RunState.DONE, machines=resumed).cpu_kinds() == (
+        (0, "Intel Xeon"), (500, "AMD EPYC (AVX2)"),
+    )
+    assert cpu_kind("AMD EPYC", None, None, None) == "AMD EPYC"

@@ -22,6 +22,7 @@ from benchsuite.report.timing import (
     unfair_reason,
     usual_cpu,
 )
+from benchsuite.store.results import cpu_kind
 from tests.support.standard_results import write_results
 from tests.support.synthetic import SyntheticRun, run_dir
 
@@ -107,7 +108,10 @@ def test_runs_on_another_cpu_are_marked_on_either_clock(tmp_path: Path) -> None:
         sac = run_dir(root, SyntheticRun("sac", "Hopper-v5", seed)) / "summary.json"
         old = json.loads(sac.read_text())
         del old["machines"]
-        sac.write_text(json.dumps({**old, "fingerprint": {**old["fingerprint"], "cpu": xeon}}))
+        predating = {
+            k: v for k, v in old["fingerprint"].items() if k not in ("cpu_kind", "cpu_facts")
+        }
+        sac.write_text(json.dumps({**old, "fingerprint": {**predating, "cpu": xeon}}))
     reason = f"other CPU: 1 of 2 runs trained on {epyc} (most of the task's runs: {xeon})"
     assert _verdicts(root) == {"td3": None, "aeap": reason, "sac": None}
     for clock in ("wall", "cpu"):  # a CPU-second of another CPU is another unit too
@@ -222,3 +226,25 @@ def test_wallclock_figure_turns_log_when_costs_span_a_decade(tmp_path: Path) -> 
     data = build_dataset(load_results(root).runs, FinalRule())
     (ax,) = wallclock_figure(data, clock="cpu").axes
     assert ax.get_xscale() == "log" and ax.get_xlabel() == "training time [CPU-s, log scale]"
+
+
+def test_cpus_of_one_model_name_and_another_microarchitecture_are_told_apart(
+    tmp_path: Path,
+) -> None:
+    """Virtual machines name a Zen 1 and a Zen 5 alike ("AMD EPYC"); the recorded kind (family,
+    model, vector ISA) tells them apart, so a CPU-second of the one is not taken for the other's."""
+    root = _grid(tmp_path / "r", {a: FAIR for a in ("td3", "aeap", "sac")})
+    zen5, zen1 = (
+        {"step": 0, "cpu": "AMD EPYC", "hostname": "h", "cpu_count": 2, "torch_threads": 1,
+         "cpu_kind": cpu_kind("AMD EPYC", family, model, isa)}
+        for family, model, isa in ((26, 2, "AVX512"), (23, 1, "AVX2"))
+    )
+    for seed in range(2):
+        for algo in ("td3", "sac"):
+            _set_conditions(root, SyntheticRun(algo, "Hopper-v5", seed), machines=[zen5])
+        _set_conditions(root, SyntheticRun("aeap", "Hopper-v5", seed), machines=[zen1])
+    reason = (
+        "other CPU: 2 of 2 runs trained on AMD EPYC (family 23 model 1, AVX2) (most of the task's "
+        "runs: AMD EPYC (family 26 model 2, AVX512))"
+    )
+    assert _verdicts(root) == {"td3": None, "aeap": reason, "sac": None}
