@@ -474,11 +474,17 @@ class RunSummary:
     def cpu_kinds(self) -> tuple[tuple[int, str], ...]:
         """``(from step, CPU kind)`` of each machine that trained the run, in order
         (:attr:`Machine.kind`); for a run whose summary names no machines, the kind of the
-        process that wrote it from step 0 (:func:`fingerprint_cpu_kind`); empty if neither."""
-        if self.machines:
-            return tuple((m.step, m.kind) for m in self.machines)
-        kind = fingerprint_cpu_kind(self.fingerprint)
-        return ((0, kind),) if kind else ()
+        process that wrote it from step 0 (:func:`fingerprint_cpu_kind`); empty if neither.
+        The last machine is the process that wrote the summary: where it predates
+        ``cpu_kind`` and its model name is the fingerprint's, the fingerprint's kind is its."""
+        written_by = fingerprint_cpu_kind(self.fingerprint)
+        if not self.machines:
+            return ((0, written_by),) if written_by else ()
+        kinds = [(m.step, m.kind) for m in self.machines]
+        last = self.machines[-1]
+        if last.cpu_kind is None and written_by and last.cpu == (self.fingerprint or {}).get("cpu"):
+            kinds[-1] = (last.step, written_by)
+        return tuple(kinds)
 
     @classmethod
     def from_json(cls, data: Any, source: Path | str = SUMMARY_FILE) -> RunSummary:

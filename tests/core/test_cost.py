@@ -435,3 +435,8 @@ def test_summaries_before_machines_were_recorded_give_their_fingerprints_kind() 
         (0, "Intel Xeon"), (500, "AMD EPYC (AVX2)"),
     )
     assert cpu_kind("AMD EPYC", None, None, None) == "AMD EPYC"
+    # machines recorded before cpu_kind: the last one wrote the summary, whose fingerprint says
+    two = (Machine(0, "Intel Xeon"), Machine(9, "AMD EPYC"))
+    last = RunSummary("r", RunState.DONE, machines=two,
+                      fingerprint={"cpu": "AMD EPYC", "cpu_facts": facts})  # fmt: skip
+    assert last.cpu_kinds() == ((0, "Intel Xeon"), (9, "AMD EPYC (family 23 model 1, AVX2)"))
