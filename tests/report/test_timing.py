@@ -100,7 +100,7 @@ def test_runs_on_another_cpu_are_marked_on_either_clock(tmp_path: Path) -> None:
     """aeap's seed 0 was resumed on another CPU model; sac's runs predate the machines record,
     so the CPU that finished them (fingerprint) stands for them."""
     root = _grid(tmp_path / "r", {a: FAIR for a in ("td3", "aeap", "sac")})
-    xeon, epyc = "Intel Xeon", "AMD EPYC"
+    xeon, epyc = "Intel Xeon T", "AMD EPYC T"  # not this machine's name (its fingerprint's)
     for seed in range(2):
         _set_conditions(root, SyntheticRun("td3", "Hopper-v5", seed), machines=_machines((0, xeon)))
         resumed = _machines((0, xeon), (5000, epyc)) if seed == 0 else _machines((0, xeon))
