@@ -16,10 +16,12 @@
 #   rule"); then, as compute
 #   allows, gamid and pmoe at their authors' settings with 3 seeds each
 #   (`--algo gamid,pmoe --seeds 3`).
-# Cost, measured on a 2-core AMD EPYC (Zen 4): an AEAP run of 90k steps on Walker2d-v5 trains in
-# about 800 CPU-seconds, so a 300k-step run of td3, sac or AEAP costs about 45 to 60 CPU-minutes;
-# GAMID (5 actors updated every step) and PMOE (512-wide networks) cost several times that.
-# Every run fits in a working day on one core; commit each finished run at once (`bench export`).
+# Cost per run, by CPU kind (`bench run <this file> --dry-run` prints it for the machine at hand,
+# from a calibration): AMD EPYC Zen 5 (family 26 model 2) td3 1.3 CPU-hours, sac 1.4,
+# aeap-aggressive 1.0, aeap-conservative 0.9, gamid 1.3, pmoe 5.1; AMD EPYC Zen 1 (family 23
+# model 1, AVX2) td3 2.8, sac 2.9, aeap-aggressive 3.0, aeap-conservative 2.7. On a Zen 5 two
+# runs fit a 3-hour working session on 2 cores; on a Zen 1 none does. Commit each finished run at
+# once (`bench export`); a checkpoint does not outlive the machine.
 #   bench run results/reference/walker2d_300k.yaml --algo td3,sac,aeap-aggressive,aeap-conservative --out <folder>
 #   bench run results/reference/walker2d_300k.yaml --algo gamid,pmoe --seeds 3 --out <folder>
 #   bench report <folder>/walker2d_300k --final lastK --last-k 5 --paper
