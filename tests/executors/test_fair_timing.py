@@ -59,10 +59,24 @@ def test_fair_order_keeps_every_run_of_uneven_groups(tmp_path: Path) -> None:
 
 @needs_affinity
 def test_core_sets() -> None:
-    assert affinity.core_sets(2, 1, [0, 1]) == [[0], [1]]
-    assert affinity.core_sets(2, 2, [0, 1, 2, 3, 4]) == [[0, 1], [2, 3]]
-    assert affinity.core_sets(3, 1, [4, 6, 7]) == [[4], [6], [7]]
-    assert affinity.core_sets(3, 1, [0, 1]) == []  # do not fit: nothing pinned
+    free = affinity.Counter()  # no other process pinned
+    assert affinity.core_sets(2, 1, [0, 1], free) == [[0], [1]]
+    assert affinity.core_sets(2, 2, [0, 1, 2, 3, 4], free) == [[0, 1], [2, 3]]
+    assert affinity.core_sets(3, 1, [4, 6, 7], free) == [[4], [6], [7]]
+    assert affinity.core_sets(3, 1, [0, 1], free) == []  # do not fit: nothing pinned
+
+
+def test_a_single_worker_takes_the_core_other_pinned_runs_left_free() -> None:
+    """A second `bench run --workers 1` beside one pinned to core 0 takes core 1, not core 0."""
+    beside_one = affinity.pinned_counts([0, 1, 2, 3], [[0], [0, 1, 2, 3], [2, 3], [7]])
+    assert beside_one == {0: 1, 2: 1, 3: 1}  # the unpinned process and another CPU set: no count
+    assert affinity.core_sets(1, 1, [0, 1, 2, 3], beside_one) == [[1]]
+    assert affinity.core_sets(2, 1, [0, 1, 2, 3], beside_one) == [[1], [0]]
+    assert affinity.core_sets(1, 2, [0, 1, 2, 3], beside_one) == [[0, 1]]
+    # every core in use (the grid fills them): the order stays the cores' own
+    assert affinity.core_sets(2, 1, [0, 1], affinity.pinned_counts([0, 1], [[0]])) == [[0], [1]]
+    assert affinity.core_sets(1, 1, [0, 1], affinity.Counter()) == [[0]]
+    assert isinstance(affinity.pinned_counts(affinity.usable_cores()), affinity.Counter)
 
 
 def test_exclusive_key_in_the_experiment_file(tmp_path: Path) -> None:
@@ -136,18 +150,22 @@ def _register_co_runner(experiment_dir: Path, pid: int) -> Path:
 @needs_affinity
 def test_report_marks_runs_that_shared_a_core(bench, tmp_path: Path) -> None:
     """td3's runs share their core with a CPU burner, registered as a run of the grid; sac's
-    run alone. One worker is pinned to the first usable core, and so is the burner: td3's
+    run alone. The burner is pinned to the first usable core, and td3's one worker has only that
+    core to take (``bench run`` would otherwise choose a core no other process is pinned to): td3's
     CPU share is at most about 1/2 by construction, whatever else loads the machine, and its
     co-runner count is exactly 1 (sac's exactly 0), so the mark does not depend on speed."""
-    core = affinity.usable_cores()[0]
+    usable = affinity.usable_cores()
+    core = usable[0]
     grid = ["--env", "Pendulum-v1", "--seeds", "2", "--workers", "1", "--out", str(tmp_path),
             *TINY]
     burner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
         os.sched_setaffinity(burner.pid, {core})
         registered = _register_co_runner(tmp_path / "default", burner.pid)
+        os.sched_setaffinity(0, {core})  # bench run (in this process) may use that core only
         assert bench("run", "--algo", "td3", *grid).code == 0
     finally:
+        os.sched_setaffinity(0, usable)
         burner.kill()
         burner.wait()
     for path in registered.iterdir():
