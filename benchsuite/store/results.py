@@ -476,15 +476,24 @@ class RunSummary:
         (:attr:`Machine.kind`); for a run whose summary names no machines, the kind of the
         process that wrote it from step 0 (:func:`fingerprint_cpu_kind`); empty if neither.
         The last machine is the process that wrote the summary: where it predates
-        ``cpu_kind`` and its model name is the fingerprint's, the fingerprint's kind is its."""
+        ``cpu_kind`` and its model name is the fingerprint's, the fingerprint's kind is its, and
+        so is that of each earlier machine without ``cpu_kind`` with the same model name,
+        hostname and CPU count (the same machine, resumed)."""
         written_by = fingerprint_cpu_kind(self.fingerprint)
         if not self.machines:
             return ((0, written_by),) if written_by else ()
-        kinds = [(m.step, m.kind) for m in self.machines]
         last = self.machines[-1]
-        if last.cpu_kind is None and written_by and last.cpu == (self.fingerprint or {}).get("cpu"):
-            kinds[-1] = (last.step, written_by)
-        return tuple(kinds)
+        known = last.cpu_kind or (
+            written_by if written_by and last.cpu == (self.fingerprint or {}).get("cpu") else None
+        )
+
+        def same_as_last(m: Machine) -> bool:
+            return (m.cpu, m.hostname, m.cpu_count) == (last.cpu, last.hostname, last.cpu_count)
+
+        return tuple(
+            (m.step, known if m.cpu_kind is None and known and same_as_last(m) else m.kind)
+            for m in self.machines
+        )
 
     @classmethod
     def from_json(cls, data: Any, source: Path | str = SUMMARY_FILE) -> RunSummary:

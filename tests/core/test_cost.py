@@ -440,3 +440,10 @@ def test_summaries_before_machines_were_recorded_give_their_fingerprints_kind() 
     last = RunSummary("r", RunState.DONE, machines=two,
                       fingerprint={"cpu": "AMD EPYC", "cpu_facts": facts})  # fmt: skip
     assert last.cpu_kinds() == ((0, "Intel Xeon"), (9, "AMD EPYC (family 23 model 1, AVX2)"))
+    # resumed on the same machine (model name, hostname, CPU count): one kind throughout
+    zen1 = "AMD EPYC (family 23 model 1, AVX2)"
+    again = (Machine(0, "AMD EPYC", "vm", 2), Machine(9, "AMD EPYC", "other", 2),
+             Machine(15, "AMD EPYC", "vm", 2), Machine(20, "AMD EPYC", "vm", 2))  # fmt: skip
+    resumed_here = RunSummary("r", RunState.DONE, machines=again,
+                              fingerprint={"cpu": "AMD EPYC", "cpu_facts": facts})  # fmt: skip
+    assert resumed_here.cpu_kinds() == ((0, zen1), (9, "AMD EPYC"), (15, zen1), (20, zen1))
