@@ -25,6 +25,8 @@ from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
 from matplotlib.textpath import TextToPath
 
+from benchsuite.report.png_pdf import write_png_and_pdf
+
 PNG_DPI = 150
 PANEL_INCHES = (4.2, 3.2)
 """Width and height of one subplot, axis labels included."""
@@ -229,10 +231,10 @@ def legend_outside(fig: Figure, entries: Mapping[str, Artist], title: str | None
 def save(
     fig: Figure, out_dir: Path, name: str, title: str, caption: str, beside: str = ""
 ) -> FigureFile:
-    """Write ``fig`` as ``<name>.png`` (:data:`PNG_DPI`) and ``<name>.pdf`` into ``out_dir``."""
+    """Write ``fig`` as ``<name>.png`` (:data:`PNG_DPI`) and ``<name>.pdf`` into ``out_dir``,
+    from one draw (:func:`~benchsuite.report.png_pdf.write_png_and_pdf`)."""
     png, pdf = out_dir / f"{name}.png", out_dir / f"{name}.pdf"
-    fig.savefig(png, dpi=PNG_DPI, pil_kwargs={"compress_level": 1})
-    fig.savefig(pdf)
+    write_png_and_pdf(fig, png, pdf, PNG_DPI)
     return FigureFile(name, title, caption, png, pdf, beside)
 
 

@@ -27,6 +27,7 @@ from matplotlib.figure import Figure
 from typer.testing import CliRunner
 
 from benchsuite import cli
+from benchsuite.report import plotting
 from benchsuite.report.figures import PRUNE_GID
 from benchsuite.store.results import (
     CONFIG_FILE,
@@ -175,7 +176,7 @@ class Report:
     out: Path
     output: str
     figures: dict[str, Figure]
-    """Each figure as drawn, by file stem (captured from savefig)."""
+    """Each figure as drawn, by file stem (captured where plotting.save writes it)."""
 
     @property
     def runs(self) -> dict[str, list[RealRun]]:
@@ -192,14 +193,14 @@ def bench(*args: str) -> str:
 def report_on(results: Path, out: Path) -> Report:
     """`bench report RESULTS --out OUT`, keeping every matplotlib figure it saves."""
     figures: dict[str, Figure] = {}
-    save = Figure.savefig
+    write = plotting.write_png_and_pdf
 
-    def keep(fig: Figure, fname: Any, *args: Any, **kwargs: Any) -> None:
-        figures[Path(fname).stem] = fig
-        save(fig, fname, *args, **kwargs)
+    def keep(fig: Figure, png: Path, *args: Any, **kwargs: Any) -> None:
+        figures[png.stem] = fig
+        write(fig, png, *args, **kwargs)
 
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(Figure, "savefig", keep)
+        patch.setattr(plotting, "write_png_and_pdf", keep)
         output = bench("report", str(results), "--out", str(out))
     return Report(results, out, output, figures)
 

@@ -31,7 +31,7 @@ from rich.console import Console
 from rliable import metrics as rly
 
 from benchsuite.report import aggregate_figures as agg
-from benchsuite.report import report_command
+from benchsuite.report import plotting, report_command
 from benchsuite.report.command import build_tables
 from benchsuite.report.dataset import Dataset, FinalRule, build_dataset
 from benchsuite.report.loader import load_results
@@ -82,14 +82,14 @@ def _tables(data: Dataset) -> list[Table]:
 def _report(results: Path, out: Path) -> dict[str, Figure]:
     """``report_command`` in html; every figure it saves, by file stem."""
     figures: dict[str, Figure] = {}
-    save = Figure.savefig
+    write = plotting.write_png_and_pdf
 
-    def keep(fig: Figure, fname: Any, *args: Any, **kwargs: Any) -> None:
-        figures[Path(fname).stem] = fig
-        save(fig, fname, *args, **kwargs)
+    def keep(fig: Figure, png: Path, *args: Any, **kwargs: Any) -> None:
+        figures[png.stem] = fig
+        write(fig, png, *args, **kwargs)
 
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(Figure, "savefig", keep)
+        patch.setattr(plotting, "write_png_and_pdf", keep)
         status = report_command(results, fmt="html", out=out, reps=REPS,
                                 console=Console(file=io.StringIO()))  # fmt: skip
     assert status == 0
