@@ -168,12 +168,16 @@ def _one_draw_possible(fig: Figure) -> bool:
 
 def write_png_and_pdf(fig: Figure, png: Path, pdf: Path, dpi: float) -> None:
     """Write ``fig`` as ``png`` at ``dpi`` and as ``pdf``, from one draw where the figure
-    allows it (module doc), else by ``savefig`` for each file."""
+    allows it (module doc), else by ``savefig`` for each file.
+
+    The one draw uses matplotlib's renderers below ``savefig`` (``RendererPdf``, ``PdfFile``),
+    which a matplotlib release may change: any error in it falls back to ``savefig``, which
+    rewrites both files, so a report is never lost to it, only slower."""
     if _one_draw_possible(fig):
         try:
             _one_draw(fig, png, pdf, dpi)
             return
-        except Unsupported:
+        except Exception:  # noqa: BLE001 - Unsupported, or renderer internals that moved
             pass
     fig.savefig(png, dpi=dpi, pil_kwargs={"compress_level": 1})
     fig.savefig(pdf)

@@ -147,3 +147,24 @@ def test_savefig_colours_of_their_own_are_left_to_savefig(tmp_path: Path) -> Non
         _savefig(_figure(), tmp_path / "a.png", tmp_path / "a.pdf")
         write_png_and_pdf(_figure(), tmp_path / "b.png", tmp_path / "b.pdf", DPI)
     _same_png(tmp_path / "b.png", tmp_path / "a.png")
+
+
+def test_renderer_internals_that_moved_fall_back_to_savefig(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A matplotlib release whose PDF renderer takes other arguments: the report still writes
+    both files, as savefig writes them (the figure keeps its dpi and canvas)."""
+    from benchsuite.report import png_pdf
+
+    def moved(*args: object, **kwargs: object) -> None:
+        raise TypeError("RendererPdf.__init__() takes 4 positional arguments")
+
+    _savefig(_figure(), tmp_path / "a.png", tmp_path / "a.pdf")
+    monkeypatch.setattr(png_pdf, "RendererPdf", moved)
+    calls = _saved_by_savefig(monkeypatch)
+    fig = _figure()
+    canvas, dpi = fig.canvas, fig.dpi
+    write_png_and_pdf(fig, tmp_path / "b.png", tmp_path / "b.pdf", DPI)
+    assert calls == [".png", ".pdf"] and (fig.canvas, fig.dpi) == (canvas, dpi)
+    _same_png(tmp_path / "b.png", tmp_path / "a.png")
+    assert _page_operations(tmp_path / "b.pdf") == _page_operations(tmp_path / "a.pdf")
