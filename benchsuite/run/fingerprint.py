@@ -29,21 +29,16 @@ PACKAGES = (
 
 
 def cpu_model() -> str:
-    """The CPU's model name (``/proc/cpuinfo``), else the platform's processor string."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+    """The CPU's model name (``/proc/cpuinfo``), else the platform's processor string: the one
+    :func:`benchsuite.nets.hardware.cpu_facts` read."""
+    return cpu_facts().model_name
 
 
 def cpu_kind() -> str:
     """This CPU's kind (:func:`benchsuite.store.results.cpu_kind`): what runs, calibrations and
     reports compare timings under."""
     facts = cpu_facts()
-    return results.cpu_kind(cpu_model(), facts.family, facts.model, facts.isa)
+    return results.cpu_kind(facts.model_name, facts.family, facts.model, facts.isa)
 
 
 def native_bf16() -> bool | None:
