@@ -48,7 +48,7 @@ def pinned_counts(cores: Sequence[int], affinities: Iterable[Sequence[int]] | No
     counts: Counter[int] = Counter()
     for allowed in _affinities() if affinities is None else affinities:
         if set(allowed) < everything:
-            counts.update(c for c in allowed if c in everything)
+            counts.update(allowed)  # a proper subset: every core in it is one of ``cores``
     return counts
 
 
