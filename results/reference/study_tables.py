@@ -1,16 +1,23 @@
-"""The MuJoCo tables of docs/reproduction.md, remade from the committed study runs (Markdown).
+"""The MuJoCo tables of docs/reproduction.md, remade from a committed study's runs (Markdown).
 
-    .venv/bin/python results/reference/study_tables.py                  # print them
+    .venv/bin/python results/reference/study_tables.py                  # the 50k study
     .venv/bin/python results/reference/study_tables.py --write docs/reproduction.md
+    .venv/bin/python results/reference/study_tables.py results/reference/walker2d_300k \
+        --last-k 5 --markers w300k --write docs/reproduction.md
 
 Per task: final scores (ours beside the paper's 1M-step Table 2) and training CPU seconds per
-run; over both tasks: the normalised score's IQM and mean with their bootstrap intervals; all
-read from `bench report results/reference/paper_study --paper --clock cpu --format csv`.
-`--write` replaces each table in the doc between its markers (`<!-- study-scores TASK -->`
-... `<!-- /study-scores -->`, `<!-- study-cpu TASK -->` ... `<!-- /study-cpu -->`,
-`<!-- study-aggregate MuJoCo -->` ... `<!-- /study-aggregate -->`).
-tests/report/test_reference_study.py checks the doc's tables against the runs independently
-of this script.
+run; over the tasks: the normalised score's IQM and mean with their bootstrap intervals, and
+the probability that each AEAP setting beats TD3 and SAC, P(AEAP > B), with its interval; all
+read from `bench report RESULTS --paper --clock cpu --final lastK --last-k K --format csv`
+(K = the study file's final-score rule: the last 3 evaluations at 50k, the last 5 at 300k).
+A table's first header cell names its task and the runs' budget (`Walker2d-v5, 300k steps`).
+`--write` replaces each table in the doc between its markers (`<!-- M-scores TASK -->` ...
+`<!-- /M-scores -->`, `<!-- M-cpu TASK -->` ... `<!-- /M-cpu -->`, `<!-- M-aggregate MuJoCo
+-->` ... `<!-- /M-aggregate -->`, `<!-- M-improvement MuJoCo -->` ... `<!-- /M-improvement
+-->`, M the `--markers` prefix, default `study`); a doc without a table's markers keeps its
+text and the table is skipped with a message, so a study's first runs need only the markers
+of the tables they fill. tests/report/test_reference_study.py checks the doc's tables against
+the runs independently of this script.
 """
 
 from __future__ import annotations
@@ -30,11 +37,12 @@ from benchsuite.report import report_command
 STUDY = Path(__file__).resolve().parent / "paper_study"
 
 
-def report_csv(results: Path, out: Path) -> None:
-    """`bench report RESULTS --paper --clock cpu --format csv --no-figures --out OUT`."""
+def report_csv(results: Path, out: Path, last_k: int = 3) -> None:
+    """`bench report RESULTS --paper --clock cpu --last-k K --format csv --no-figures --out
+    OUT`."""
     console = Console(file=io.StringIO())
     status = report_command(results, fmt="csv", out=out, figures=False, console=console,
-                            paper=True, clock="cpu")
+                            paper=True, clock="cpu", final="lastK", last_k=last_k)
     if status != 0:
         raise SystemExit(f"bench report {results} failed (status {status})")
 
@@ -49,11 +57,17 @@ def _mean_std(mean: float, std: float, n: float) -> str:
     return f"{mean:,.0f} (1 run)" if int(n) == 1 else f"{mean:,.0f} ± {std:,.0f}"
 
 
+def budget(csv: Path) -> str:
+    """The runs' budget as the tables' headers name it: ``50k`` (the most steps any run
+    scored has; a study's runs share one budget)."""
+    return f"{int(pd.read_csv(csv / 'paper_table2.csv').our_steps_max.max()) // 1000}k"
+
+
 def scores_table(csv: Path, task: str) -> str:
     """Final score per algorithm, best mean first, with the paper's value where it has one."""
     ours = _rows(pd.read_csv(csv / "table2.csv"), task).dropna(subset=["mean"])
     paper = _rows(pd.read_csv(csv / "paper_table2.csv"), task)
-    lines = [f"| {task}, 50k steps | seeds | ours: mean ± std | 95% CI of the mean "
+    lines = [f"| {task}, {budget(csv)} steps | seeds | ours: mean ± std | 95% CI of the mean "
              "| paper (1M steps) |", "|---|---|---|---|---|"]
     for algo, r in ours.sort_values("mean", ascending=False).iterrows():
         ci = "-" if np.isnan(r.ci_low) else f"[{r.ci_low:,.0f}, {r.ci_high:,.0f}]"
@@ -71,7 +85,7 @@ def cpu_table(csv: Path, task: str) -> str:
     eff = _rows(pd.read_csv(csv / "efficiency.csv"), task).dropna(
         subset=["train_time_cpu_s_mean"])
     td3 = eff.loc["td3", "train_time_cpu_s_mean"] if "td3" in eff.index else np.nan
-    lines = [f"| {task}, 50k steps | CPU-s per run | / td3 | active members at the end |",
+    lines = [f"| {task}, {budget(csv)} steps | CPU-s per run | / td3 | active members at the end |",
              "|---|---|---|---|"]
     for algo, r in eff.sort_values("train_time_cpu_s_mean").iterrows():
         spread = _mean_std(r.train_time_cpu_s_mean, r.train_time_cpu_s_std, r.runs_done)
@@ -95,8 +109,8 @@ def aggregate_table(csv: Path) -> str:
     """Normalised final score over the tasks per algorithm, best IQM first: IQM and mean with
     the report's 95% stratified-bootstrap intervals."""
     agg = pd.read_csv(csv / "aggregate.csv").sort_values("iqm", ascending=False)
-    tasks = int(agg.tasks.max())
-    lines = [f"| {tasks} tasks, 50k steps | runs per task | IQM | 95% CI | mean | 95% CI |",
+    lines = [f"| {_tasks(agg.tasks.max())}, {budget(csv)} steps | runs per task | IQM | 95% CI "
+             "| mean | 95% CI |",
              "|---|---|---|---|---|---|"]
     for _, r in agg.iterrows():
         lines.append(f"| {r.algorithm} | {int(r.runs_per_task)} | {r.iqm:.2f} "
@@ -105,33 +119,65 @@ def aggregate_table(csv: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
-def splice(doc: str, kind: str, task: str, table: str) -> str:
-    """``doc`` with the table between ``<!-- study-KIND TASK -->`` and its end marker replaced."""
+def _tasks(count: float) -> str:
+    return "1 task" if int(count) == 1 else f"{int(count)} tasks"
+
+
+AGAINST = ("td3", "sac")
+"""The baselines each AEAP setting is compared with seed by seed (Table 2's claim)."""
+
+
+def improvement_table(csv: Path) -> str:
+    """P(A > B) with its 95% stratified-bootstrap interval for each AEAP setting A against
+    td3 and sac, the report's improvement table; the pairs the report has (an arm without runs
+    yet has none)."""
+    pairs = pd.read_csv(csv / "improvement.csv").dropna(subset=["p_improvement"])
+    pairs = pairs[pairs.algorithm_a.str.startswith("aeap") & pairs.algorithm_b.isin(AGAINST)]
+    tasks = int(pairs.tasks.max()) if len(pairs) else 0
+    lines = [f"| {_tasks(tasks)}, {budget(csv)} steps | P(A > B) | 95% CI |", "|---|---|---|"]
+    for r in pairs.sort_values(["algorithm_a", "algorithm_b"]).itertuples():
+        lines.append(f"| {r.algorithm_a} > {r.algorithm_b} | {r.p_improvement:.2f} "
+                     f"| [{r.ci_low:.2f}, {r.ci_high:.2f}] |")
+    return "\n".join(lines) + "\n"
+
+
+def splice(doc: str, marker: str, task: str, table: str) -> str | None:
+    """``doc`` with the table between ``<!-- MARKER TASK -->`` and its end marker replaced;
+    ``None`` where the doc has no such markers."""
     pattern = re.compile(
-        rf"(<!-- study-{kind} {re.escape(task)} -->\n).*?(<!-- /study-{kind} -->\n)", re.S)
+        rf"(<!-- {marker} {re.escape(task)} -->\n).*?(<!-- /{marker} -->\n)", re.S)
     if not pattern.search(doc):
-        raise SystemExit(f"no <!-- study-{kind} {task} --> ... <!-- /study-{kind} --> in the doc")
+        return None
     return pattern.sub(lambda m: m.group(1) + table + m.group(2), doc, count=1)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("results", nargs="?", type=Path, default=STUDY)
+    parser.add_argument("--last-k", type=int, default=3,
+                        help="a run's final score: the mean of its last K evaluations")
+    parser.add_argument("--markers", default="study", help="the tables' marker prefix")
     parser.add_argument("--write", type=Path, help="splice the tables into this Markdown file")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         csv = Path(tmp)
-        report_csv(args.results, csv)
+        report_csv(args.results, csv, last_k=args.last_k)
         tasks = sorted(set(pd.read_csv(csv / "table2.csv").task))
         tables = {(kind, task): make(csv, task) for task in tasks
                   for kind, make in (("scores", scores_table), ("cpu", cpu_table))}
         tables["aggregate", "MuJoCo"] = aggregate_table(csv)
+        tables["improvement", "MuJoCo"] = improvement_table(csv)
     if args.write is None:
         print("\n".join(tables.values()))
         return
     doc = args.write.read_text()
     for (kind, task), table in tables.items():
-        doc = splice(doc, kind, task, table)
+        marker = f"{args.markers}-{kind}"
+        spliced = splice(doc, marker, task, table)
+        if spliced is None:
+            print(f"skipped: no <!-- {marker} {task} --> ... <!-- /{marker} --> in {args.write}")
+        else:
+            doc = spliced
     args.write.write_text(doc)
 
 

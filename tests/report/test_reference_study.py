@@ -1,9 +1,10 @@
-"""`bench report` on the committed reference study (`results/reference/paper_study`).
+"""`bench report` on the committed reference studies and the docs' reading of them.
 
 Real harness output from `bench run results/reference/paper_study.yaml` (every algorithm of
-the paper on Hopper-v5 and Walker2d-v5 at 50k steps), committed run by run as the study
-advances. Each check recomputes its expectation from the run files, so the test holds for
-whatever part of the study is committed: Table 2 = each done run's last-3 evaluation mean,
+the paper on Hopper-v5 and Walker2d-v5 at 50k steps) and `walker2d_300k.yaml` (Walker2d-v5 at
+300k steps, 7 seeds), committed run by run as each study advances. Each check recomputes its
+expectation from the run files, so the test holds for whatever part of a study is committed:
+Table 2 = each done run's last-K evaluation mean (K from the study file's rule),
 the paper's columns reached by the variants, prune events per rule = events.jsonl, the CPU
 train times = the summaries.
 """
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import re
 from collections import defaultdict
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -38,20 +40,38 @@ REFERENCE = Path(__file__).resolve().parents[2] / "results" / "reference"
 STUDY = REFERENCE / "paper_study"
 LAST_K = 3
 
-pytestmark = pytest.mark.skipif(not STUDY.is_dir(), reason="no committed reference study")
+
+@dataclass(frozen=True)
+class Study:
+    """A committed MuJoCo study the docs quote: its folder, its final-score rule (the mean of
+    the last ``last_k`` evaluations, fixed in its experiment file) and the budget its tables'
+    headers name."""
+
+    folder: str
+    last_k: int
+    budget: str
 
 
-@pytest.fixture(scope="module")
-def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
-    """The csv report of the committed study, and its runs read straight from their files."""
-    out = tmp_path_factory.mktemp("study-report")
-    args = ["report", str(STUDY), "--paper", "--clock", "cpu", "--format", "csv",
-            "--no-figures", "--out", str(out)]
+STUDIES = [Study("paper_study", 3, "50k"), Study("walker2d_300k", 5, "300k")]
+MUJOCO = ("Hopper-v5", "Walker2d-v5")
+
+
+@pytest.fixture(scope="module", params=STUDIES, ids=lambda s: s.folder)
+def study(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory):
+    """The study, the csv report of its committed runs, and its runs read straight from their
+    files; a study with no committed run yet is skipped."""
+    spec: Study = request.param
+    folder = REFERENCE / spec.folder
+    if not folder.is_dir():
+        pytest.skip(f"no committed {spec.folder} runs")
+    out = tmp_path_factory.mktemp(f"{spec.folder}-report")
+    args = ["report", str(folder), "--paper", "--clock", "cpu", "--format", "csv",
+            "--no-figures", "--last-k", str(spec.last_k), "--out", str(out)]
     result = CliRunner().invoke(cli.app, args)
     assert result.exit_code == 0, result.output
     assert "warning" not in result.output
     runs: dict[tuple[str, str], list[dict]] = defaultdict(list)
-    for run_dir in find_run_dirs(STUDY):
+    for run_dir in find_run_dirs(folder):
         config = read_config(run_dir)
         summary = read_summary(run_dir)
         assert summary.status is RunState.DONE  # only finished runs are committed
@@ -62,14 +82,19 @@ def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
             {"config": config, "summary": summary, "metrics": metrics, "events": events}
         )
     assert runs
-    return out, runs
+    return spec, out, runs
 
 
-def test_table2_holds_each_done_runs_last3_mean(study: tuple[Path, dict]) -> None:
-    out, runs = study
+def _finals(spec: Study, cell: list[dict]) -> list[float]:
+    """Each run's final score: the mean return of its last ``spec.last_k`` evaluations."""
+    return [np.mean([m["eval_return_mean"] for m in r["metrics"][-spec.last_k:]]) for r in cell]
+
+
+def test_table2_holds_each_done_runs_last_k_mean(study) -> None:
+    spec, out, runs = study
     table = pd.read_csv(out / "table2.csv").set_index(["task", "algorithm"])
     for (env, label), cell in runs.items():
-        finals = [np.mean([m["eval_return_mean"] for m in r["metrics"][-LAST_K:]]) for r in cell]
+        finals = _finals(spec, cell)
         row = table.loc[(env, label)]
         assert row["n"] == len(cell)
         assert row["mean"] == pytest.approx(np.mean(finals))
@@ -83,8 +108,8 @@ def test_table2_holds_each_done_runs_last3_mean(study: tuple[Path, dict]) -> Non
             assert np.isnan(row["ci_low"]) and np.isnan(row["ci_high"])
 
 
-def test_the_variants_meet_the_papers_aeap_columns(study: tuple[Path, dict]) -> None:
-    out, runs = study
+def test_the_variants_meet_the_papers_aeap_columns(study) -> None:
+    _, out, runs = study
     paper = pd.read_csv(out / "paper_table2.csv").set_index(["task", "algorithm"])
     expected = {"aeap[conservative]": "AEAP(N=3)", "aeap[aggressive]": "AEAP(N=7)",
                 "td3": "TD3", "sac": "SAC", "gamid": "GAMID", "pmoe": "PMOE", "simba": "SimBa"}
@@ -100,8 +125,8 @@ def test_the_variants_meet_the_papers_aeap_columns(study: tuple[Path, dict]) -> 
     assert checked
 
 
-def test_prune_events_and_cpu_times_are_the_files(study: tuple[Path, dict]) -> None:
-    out, runs = study
+def test_prune_events_and_cpu_times_are_the_files(study) -> None:
+    _, out, runs = study
     prune = pd.read_csv(out / "prune_events.csv").set_index(["task", "algorithm"])
     efficiency = pd.read_csv(out / "efficiency.csv").set_index(["task", "algorithm"])
     for (env, label), cell in runs.items():
@@ -121,7 +146,7 @@ def test_prune_events_and_cpu_times_are_the_files(study: tuple[Path, dict]) -> N
 def test_pruning_checks_are_the_files(study: tuple[Path, dict]) -> None:
     """Runs made since checks are recorded: pruning_checks.csv counts their records; the
     study's older runs have prune events only and no row."""
-    out, runs = study
+    _, out, runs = study
     checks = {
         key: [e for r in cell for e in r["events"] if e.get("type") == "prune_check"]
         for key, cell in runs.items()
@@ -167,34 +192,36 @@ def _mean_std(values: list[float]) -> str:
     return f"{np.mean(values):,.0f} ± {np.std(values):,.0f}"
 
 
-def test_the_docs_tables_quote_the_committed_runs(study: tuple[Path, dict]) -> None:
-    """docs/reproduction.md's Table 2 and CPU-time tables hold exactly the committed MuJoCo
-    runs: a row per (task, algorithm), its seeds, mean ± std of the last-3 scores and of the
-    training CPU seconds. Commit runs and their reading together."""
-    _, runs = study
-    mujoco = {key: cell for key, cell in runs.items() if key[0] in ("Hopper-v5", "Walker2d-v5")}
-    scores, cpu = _doc_tables("seeds"), _doc_tables("CPU-s per run")
+def test_the_docs_tables_quote_the_committed_runs(study) -> None:
+    """docs/reproduction.md's Table 2 and CPU-time tables of the study's budget hold exactly
+    its committed MuJoCo runs: a row per (task, algorithm), its seeds, mean ± std of the final
+    scores and of the training CPU seconds. Commit runs and their reading together."""
+    spec, _, runs = study
+    mujoco = {key: cell for key, cell in runs.items() if key[0] in MUJOCO}
+    scores = _doc_tables("seeds", spec.budget)
+    cpu = _doc_tables("CPU-s per run", spec.budget)
     assert set(scores) == set(mujoco) and set(cpu) == set(mujoco)
     for key, cell in mujoco.items():
-        finals = [np.mean([m["eval_return_mean"] for m in r["metrics"][-LAST_K:]]) for r in cell]
+        finals = _finals(spec, cell)
         assert scores[key][:2] == [str(len(cell)), _mean_std(finals)], key
         times = [r["summary"].time_train_cpu_s for r in cell]
         assert cpu[key][0] == _mean_std(times), key
 
 
-def test_the_docs_cpu_tables_mark_the_reports_unfair_timings(study: tuple[Path, dict]) -> None:
+def test_the_docs_cpu_tables_mark_the_reports_unfair_timings(study) -> None:
     """A CPU-time row ends its label with a dagger exactly when the report marks that cell's
     timing unfair (less CPU, more co-runners, another CPU model); every cell the report rates
     has its row, so a table without a dagger says that no cell is marked."""
-    out, _ = study
+    spec, out, _ = study
     efficiency = pd.read_csv(out / "efficiency.csv")
-    efficiency = efficiency[efficiency.task.isin(["Hopper-v5", "Walker2d-v5"])]
+    efficiency = efficiency[efficiency.task.isin(MUJOCO)]
     unfair = {(r.task, r.algorithm) for r in efficiency.itertuples() if r.unfair}
     rows, marked, task = set(), set(), None
     for line in DOC.read_text().splitlines():
         cells = [c.strip() for c in line.strip("| ").split("|")] if line.startswith("|") else []
         if len(cells) > 1 and cells[1] == "CPU-s per run":
-            task = cells[0].removesuffix(", 50k steps")
+            task = cells[0].removesuffix(f", {spec.budget} steps")
+            task = task if task != cells[0] else None
         elif not cells:
             task = None
         elif task is not None and not set(cells[0]) <= {"-"}:
@@ -205,39 +232,72 @@ def test_the_docs_cpu_tables_mark_the_reports_unfair_timings(study: tuple[Path, 
     assert marked == unfair
 
 
-def test_the_docs_aggregate_table_is_the_reports(study: tuple[Path, dict]) -> None:
-    """docs/reproduction.md's pooled table: per algorithm the report's IQM and mean with their
-    bootstrap intervals (aggregate.csv), and the IQM recomputed here from the run files: each
-    task's last-3 scores min-max normalised over every done run on it, an algorithm's runs
-    cut to its smallest seed count over the tasks (lowest seeds kept), the 25% trimmed mean of
-    runs x tasks."""
-    out, runs = study
-    mujoco = {key: cell for key, cell in runs.items() if key[0] in ("Hopper-v5", "Walker2d-v5")}
+def _tasks(count: int) -> str:
+    return "1 task" if count == 1 else f"{count} tasks"
+
+
+def _normalised_finals(spec: Study, runs: dict) -> tuple[list[str], dict]:
+    """The study's MuJoCo tasks, and per (task, algorithm) its runs' final scores in seed
+    order, min-max normalised over every done run on the task."""
+    mujoco = {key: cell for key, cell in runs.items() if key[0] in MUJOCO}
     tasks = sorted({task for task, _ in mujoco})
-    finals = {key: [np.mean([m["eval_return_mean"] for m in r["metrics"][-LAST_K:]])
-                    for r in sorted(cell, key=lambda r: r["config"]["seed"])]
+    finals = {key: _finals(spec, sorted(cell, key=lambda r: r["config"]["seed"]))
               for key, cell in mujoco.items()}
     bounds = {task: (min(min(v) for (t, _), v in finals.items() if t == task),
                      max(max(v) for (t, _), v in finals.items() if t == task)) for task in tasks}
-    doc = _doc_tables("runs per task", budget="50k")
+    return tasks, {(task, algo): [(x - bounds[task][0]) / (bounds[task][1] - bounds[task][0])
+                                  for x in v] for (task, algo), v in finals.items()}
+
+
+def test_the_docs_aggregate_table_is_the_reports(study) -> None:
+    """docs/reproduction.md's pooled table: per algorithm the report's IQM and mean with their
+    bootstrap intervals (aggregate.csv), and the IQM recomputed here from the run files: each
+    task's final scores min-max normalised over every done run on it, an algorithm's runs
+    cut to its smallest seed count over the tasks (lowest seeds kept), the 25% trimmed mean of
+    runs x tasks."""
+    spec, out, runs = study
+    tasks, normal = _normalised_finals(spec, runs)
+    doc = _doc_tables("runs per task", budget=spec.budget)
     report = pd.read_csv(out / "aggregate.csv").set_index("algorithm")
     # Pooled: the algorithms with runs on every task (one being rerun on a task or two is
     # left out, not the task: the report's scored_methods keeps more cells so here).
-    algorithms = sorted({algo for _, algo in mujoco
-                         if all((task, algo) in mujoco for task in tasks)})
-    assert set(doc) == {(f"{len(tasks)} tasks", algo) for algo in algorithms}
+    algorithms = sorted({algo for _, algo in normal
+                         if all((task, algo) in normal for task in tasks)})
+    assert set(doc) == {(_tasks(len(tasks)), algo) for algo in algorithms}
     assert set(report.index) == set(algorithms)
     for algo in algorithms:
-        k = min(len(finals[(task, algo)]) for task in tasks)
-        normalised = [(score - bounds[task][0]) / (bounds[task][1] - bounds[task][0])
-                      for task in tasks for score in finals[(task, algo)][:k]]
+        k = min(len(normal[(task, algo)]) for task in tasks)
+        normalised = [score for task in tasks for score in normal[(task, algo)][:k]]
         iqm = scipy.stats.trim_mean(normalised, 0.25)
-        row, theirs = doc[(f"{len(tasks)} tasks", algo)], report.loc[algo]
+        row, theirs = doc[(_tasks(len(tasks)), algo)], report.loc[algo]
         assert theirs.iqm == pytest.approx(iqm, abs=1e-9), algo
         assert row[:3] == [str(k), f"{iqm:.2f}", (
             "no CI: 1 run" if k == 1 else f"[{theirs.iqm_ci_low:.2f}, {theirs.iqm_ci_high:.2f}]")]
         assert theirs["mean"] == pytest.approx(np.mean(normalised), abs=1e-9), algo
         assert row[3] == f"{np.mean(normalised):.2f}", algo
+
+
+def test_the_docs_improvement_table_is_the_reports(study) -> None:
+    """docs/reproduction.md's table of P(AEAP > td3) and P(AEAP > sac): the report's
+    improvement estimates with their intervals, and each point recomputed here from the run
+    files: per task the share of (A run, B run) pairs where A's final score is higher (ties
+    count half), averaged over the tasks both have."""
+    spec, out, runs = study
+    finals = {key: _finals(spec, cell) for key, cell in runs.items() if key[0] in MUJOCO}
+    report = pd.read_csv(out / "improvement.csv").set_index(["algorithm_a", "algorithm_b"])
+    doc = {label: row for (_, label), row in _doc_tables("P(A > B)", spec.budget).items()}
+    algorithms = {algo for _, algo in finals}
+    expected = {(a, b) for a in algorithms for b in ("td3", "sac")
+                if a.startswith("aeap") and b in algorithms
+                and any((t, a) in finals and (t, b) in finals for t in MUJOCO)}
+    assert set(doc) == {f"{a} > {b}" for a, b in expected}
+    for a, b in expected:
+        shared = [t for t in MUJOCO if (t, a) in finals and (t, b) in finals]
+        p = np.mean([np.mean([(x > y) + 0.5 * (x == y) for x in finals[(t, a)]
+                              for y in finals[(t, b)]]) for t in shared])
+        theirs = report.loc[(a, b)]
+        assert theirs.p_improvement == pytest.approx(p, abs=1e-9), (a, b)
+        assert doc[f"{a} > {b}"] == [f"{p:.2f}", f"[{theirs.ci_low:.2f}, {theirs.ci_high:.2f}]"]
 
 
 def test_the_docs_figures_exist() -> None:
