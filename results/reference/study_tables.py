@@ -141,6 +141,30 @@ def improvement_table(csv: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+def prunes_table(csv: Path, task: str) -> str:
+    """Per pruned algorithm on the task (Fig. 9): its runs, the prune events by rule, the mean
+    step of a run's first prune, and the members left at the end (mean ± std over runs)."""
+    prunes = _rows(pd.read_csv(csv / "prune_events.csv"), task)
+    eff = _rows(pd.read_csv(csv / "efficiency.csv"), task)
+    lines = [f"| {task}, {budget(csv)} steps | runs | performance prunes | redundancy prunes "
+             "| first prune (mean step) | active members at the end |", "|---|---|---|---|---|---|"]
+    for algo, r in prunes.sort_index().iterrows():
+        first = "-" if np.isnan(r.first_prune_step_mean) else f"{r.first_prune_step_mean:,.0f}"
+        left = eff.loc[algo]
+        members = _members(left.final_active_actors_mean, left.final_active_actors_std, r.runs)
+        lines.append(f"| {algo} | {int(r.runs)} | {int(r.performance)} | {int(r.redundancy)} "
+                     f"| {first} | {members} |")
+    return "\n".join(lines) + "\n"
+
+
+def _members(mean: float, std: float, n: float) -> str:
+    """Active members left: one decimal where runs differ, the count alone where one run (or
+    every run) ends with the same."""
+    if int(n) == 1 or std == 0:
+        return f"{mean:.0f}" if int(n) == 1 else f"{mean:.0f} (every run)"
+    return f"{mean:.1f} ± {std:.1f}"
+
+
 def splice(doc: str, marker: str, task: str, table: str) -> str | None:
     """``doc`` with the table between ``<!-- MARKER TASK -->`` and its end marker replaced;
     ``None`` where the doc has no such markers."""
@@ -164,7 +188,8 @@ def main() -> None:
         report_csv(args.results, csv, last_k=args.last_k)
         tasks = sorted(set(pd.read_csv(csv / "table2.csv").task))
         tables = {(kind, task): make(csv, task) for task in tasks
-                  for kind, make in (("scores", scores_table), ("cpu", cpu_table))}
+                  for kind, make in (("scores", scores_table), ("cpu", cpu_table),
+                                     ("prunes", prunes_table))}
         tables["aggregate", "MuJoCo"] = aggregate_table(csv)
         tables["improvement", "MuJoCo"] = improvement_table(csv)
     if args.write is None:

@@ -300,6 +300,29 @@ def test_the_docs_improvement_table_is_the_reports(study) -> None:
         assert doc[f"{a} > {b}"] == [f"{p:.2f}", f"[{theirs.ci_low:.2f}, {theirs.ci_high:.2f}]"]
 
 
+def test_the_docs_prune_tables_are_the_event_files(study) -> None:
+    """docs/reproduction.md's prune tables (Fig. 9) of the study's budget: a row per pruned
+    (task, algorithm) with its runs, the prune events of each rule in events.jsonl, the mean
+    step of each run's first prune and the members active at the last evaluation."""
+    spec, _, runs = study
+    doc = _doc_tables("runs", spec.budget)
+    pruned = {key: cell for key, cell in runs.items()
+              if key[0] in MUJOCO and "pruning" in cell[0]["config"]["config"]}
+    assert set(doc) == set(pruned)
+    for key, cell in pruned.items():
+        events = [[e for e in r["events"] if e.get("type") == "prune"] for r in cell]
+        counts = [str(sum(e["rule"] == rule for run in events for e in run))
+                  for rule in ("performance", "redundancy")]
+        firsts = [run[0]["step"] for run in events if run]
+        first = f"{np.mean(firsts):,.0f}" if firsts else "-"
+        left = [r["metrics"][-1]["active_actors"] for r in cell]
+        if len(cell) == 1 or len(set(left)) == 1:
+            members = f"{left[0]:.0f}" + ("" if len(cell) == 1 else " (every run)")
+        else:
+            members = f"{np.mean(left):.1f} ± {np.std(left):.1f}"
+        assert doc[key] == [str(len(cell)), *counts, first, members], key
+
+
 def test_the_docs_figures_exist() -> None:
     links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", DOC.read_text())
     assert links
