@@ -76,8 +76,14 @@ def t_interval(values: np.ndarray, size: float = 0.95) -> Estimate | None:
     if n < 2:
         return None
     mean = float(values.mean())
-    half = float(scipy.stats.t.ppf(0.5 + size / 2, n - 1) * values.std(ddof=1) / math.sqrt(n))
+    half = t_half_width(n, size) * float(values.std(ddof=1))
     return Estimate(mean, mean - half, mean + half)
+
+
+def t_half_width(n: int, size: float = 0.95) -> float:
+    """The half-width of :func:`t_interval` over n >= 2 values, in sample stds:
+    ``t_{n-1}(0.5 + size / 2) / sqrt(n)`` (2.48 for 3 seeds, 0.92 for 7)."""
+    return float(scipy.stats.t.ppf(0.5 + size / 2, n - 1) / math.sqrt(n))
 
 
 def iqm(scores: np.ndarray) -> float:

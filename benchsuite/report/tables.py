@@ -32,6 +32,7 @@ from benchsuite.report.stats import (
     mean_std,
     minmax_normalise,
     rank_marks,
+    t_half_width,
     t_interval,
     task_ranges,
 )
@@ -210,6 +211,20 @@ def _score_record(data: Dataset, task: str, method: str, mark: Mark) -> dict[str
     }
 
 
+def _t_widths(data: Dataset) -> str:
+    """``". With 3 seeds it is mean ± 2.48 sample std"`` for the seed counts (>= 2) of the
+    table's cells, the half-width of the 95% t-interval in sample stds; empty without any."""
+    counts = sorted({
+        n for task in data.tasks for m in data.methods
+        if (n := data.done_scores(task, m).size) >= 2
+    })
+    widths = [
+        f"with {n} seeds mean ± {t_half_width(n):.2f} sample std"
+        for n in counts
+    ]
+    return f". Half-width: {', '.join(widths)}" if widths else ""
+
+
 def table2(data: Dataset) -> Table:
     """Tasks (rows, grouped by family) x methods: mean +- std of done runs' final scores.
 
@@ -250,8 +265,8 @@ def table2(data: Dataset) -> Table:
         "Goal-conditioned tasks are scored by evaluation success rate in [0, 1], others by "
         "mean evaluation return.",
         "table2.csv also has ci_low and ci_high: the 95% Student-t interval of the mean over "
-        "those seeds (sample std, n - 1 degrees of freedom; none for n < 2). With 3 seeds it "
-        "is mean ± 2.48 sample std; the aggregate table's bootstrap is over tasks too.",
+        "those seeds (sample std, n - 1 degrees of freedom; none for n < 2)"
+        f"{_t_widths(data)}; the aggregate table's bootstrap is over tasks too.",
         "Best per task in bold, second best underlined (italic in Markdown); values equal "
         "at the shown precision share a mark. Only the cells with the task's most seeds are "
         "ranked: a mean over fewer seeds is shown, not marked.",

@@ -146,6 +146,8 @@ def test_aggregate_and_improvement(module_results: Path, tmp_path: Path) -> None
     assert td3["iqm_rank_mark"] == "best" and td3["mean_rank_mark"] == "best"
     notes = (tmp_path / "notes.txt").read_text()
     assert "Shown but not ranked (fewer runs per task): aeap (1 of 2)." in notes
+    # Table 2's note gives the t-interval's width for the seed counts it has (td3: 2 seeds).
+    assert "Half-width: with 2 seeds mean ± 8.98 sample std" in notes
     poi = _frame(tmp_path / "improvement.csv")
     assert list(zip(poi["algorithm_a"], poi["algorithm_b"], strict=True)) == [("aeap", "td3")]
     assert poi["ci_low"][0] <= poi["p_improvement"][0] <= poi["ci_high"][0]

@@ -176,6 +176,18 @@ def test_t_interval_hand_checked() -> None:
     assert two is not None and two.high - two.low == pytest.approx(2 * 12.706204736 * 1.0)
 
 
+def test_t_half_width_is_the_intervals_in_sample_stds() -> None:
+    """The factor Table 2's note quotes: 2.48 sample stds at 3 seeds, 0.92 at 7 (t(0.975, 6)
+    = 2.446912 over sqrt 7), the width t_interval uses."""
+    assert stats.t_half_width(3) == pytest.approx(4.302652729911275 / np.sqrt(3))
+    assert stats.t_half_width(7) == pytest.approx(2.4469118511449692 / np.sqrt(7))
+    values = np.array([3.0, 1.0, 4.0, 1.0, 5.0, 9.0, 2.0])
+    est = stats.t_interval(values)
+    assert est is not None
+    half = stats.t_half_width(7) * values.std(ddof=1)
+    assert (est.low, est.high) == pytest.approx((values.mean() - half, values.mean() + half))
+
+
 def test_one_run_per_task_gives_no_interval_not_a_zero_width_one() -> None:
     """An algorithm with one finished run (SimBa early in the study): the bootstrap over runs
     would return [x, x], a certainty nobody has; the interval is NaN and the table says so."""
