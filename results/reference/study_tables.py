@@ -197,6 +197,7 @@ def main() -> None:
         return
     doc = args.write.read_text()
     for (kind, task), table in tables.items():
+        table = table if table.count("\n") > 2 else ""  # no rows yet: the markers stay empty
         marker = f"{args.markers}-{kind}"
         spliced = splice(doc, marker, task, table)
         if spliced is None:
