@@ -118,6 +118,14 @@ def run(
             "running runs checkpoint, no new run starts; rerun to resume (a job's walltime)"
         ),
     ] = None,
+    finish_by: Annotated[
+        str | None,
+        typer.Option(
+            help="Start only the runs whose cost estimate (its high end x 1.25) says they end "
+            "within this long of the start (2h30m, 90m), and stop the grid then as --stop-after "
+            "does: no run is left half done when a working session or a job's walltime ends"
+        ),
+    ] = None,
     executor: Annotated[str, typer.Option(help="local | ray")] = "local",
     ray_address: Annotated[str | None, typer.Option(help="Ray cluster address")] = None,
     ray_cpus_per_run: Annotated[float, typer.Option(help="CPUs per Ray task")] = 1.0,
@@ -179,6 +187,17 @@ def run(
             f"--stop-after expects a positive duration such as 2h30m, 90m, 45s or 3600 "
             f"(seconds), got '{stop_after}'"
         )
+    finish_by_s = None if finish_by is None else parse_duration(finish_by)
+    if finish_by is not None and finish_by_s is None:
+        raise UserError(
+            f"--finish-by expects a positive duration such as 2h30m, 90m, 45s or 3600 "
+            f"(seconds), got '{finish_by}'"
+        )
+    if finish_by_s is not None and not estimate:
+        raise UserError("--finish-by plans with the cost estimate: drop --no-estimate "
+                        "(or BENCH_ESTIMATE=0)")
+    if finish_by_s is not None:  # the grid stops at the same time, whichever comes first
+        stop_after_s = finish_by_s if stop_after_s is None else min(stop_after_s, finish_by_s)
     file_fields = load_experiment_file(experiment_file) if experiment_file else {}
     assignments = dict(parse_assignment(item) for item in set_ or [])
     cli_fields: dict[str, Any] = dict(
@@ -208,7 +227,7 @@ def run(
     costing = EstimateOptions(estimate, calibrate, recalibrate, threads_per_run)
     if dry_run:
         workers = 1 if exp.exclusive else exp.workers or os.cpu_count() or 1
-        raise typer.Exit(_dry_run(specs, retry_failed, costing, workers))
+        raise typer.Exit(_dry_run(specs, retry_failed, costing, workers, finish_by_s))
     shared: dict[str, Any] = dict(
         max_retries=max_retries, exclusive=exp.exclusive, stop_after_s=stop_after_s, notes=notes
     )
@@ -229,7 +248,7 @@ def run(
             pin=pin,
             **shared,
         )
-    raise typer.Exit(_run_grid(specs, runner, retry_failed, costing))
+    raise typer.Exit(_run_grid(specs, runner, retry_failed, costing, finish_by_s))
 
 
 def _setup_warnings(specs: list, force: bool) -> dict[str, list[str]]:
@@ -253,7 +272,9 @@ def _setup_warnings(specs: list, force: bool) -> dict[str, list[str]]:
     return notes
 
 
-def _dry_run(specs: list, retry_failed: bool, costing: Any, workers: int) -> int:
+def _dry_run(
+    specs: list, retry_failed: bool, costing: Any, workers: int, finish_by_s: float | None = None
+) -> int:
     """List each run of the checked grid with what ``bench run`` would do to it, and what the
     runs it would run or resume cost (``costing``, on ``workers``); write nothing."""
     from benchsuite.grid import ledger
@@ -279,13 +300,34 @@ def _dry_run(specs: list, retry_failed: bool, costing: Any, workers: int) -> int
         highlight=False,
     )
     planned = [(s, last_recorded_step(s.run_dir)) for s in fair_order(todo)]
-    _print_estimate(planned, min(workers, len(todo)), costing)
+    concurrent = min(workers, len(todo))
+    estimate = _print_estimate(planned, concurrent, costing)
+    if finish_by_s is not None and todo:
+        _finish_by([s for s, _ in planned], estimate, concurrent, finish_by_s)
     return 0
 
 
-def _print_estimate(planned: list, concurrent: int, costing: Any) -> dict:
-    """The cost estimate of ``planned`` (run, step it starts from) on ``concurrent`` workers;
-    returns its phase costs by run id for the live ETAs (:mod:`benchsuite.grid.cost`)."""
+def _finish_by(todo: list, estimate: Any, concurrent: int, finish_by_s: float) -> list:
+    """The runs of ``todo`` that ``--finish-by`` starts (:func:`benchsuite.grid.cost.finish_plan`
+    on ``concurrent`` workers); says which it leaves for a later call, and why."""
+    from benchsuite.grid.cost import finish_plan
+    from benchsuite.grid.eta import format_duration
+
+    if estimate is None:
+        return []
+    plan = finish_plan(todo, estimate, concurrent, finish_by_s)
+    within = format_duration(finish_by_s)
+    for spec, why in plan.left:
+        err_console.print(f"--finish-by {within}: not starting {spec.label}: {why}",
+                          markup=False, highlight=False)
+    console.print(f"--finish-by {within}: {len(plan.start)} of {len(todo)} runs fit and start; "
+                  f"{len(plan.left)} left for a later call", markup=False, highlight=False)
+    return plan.start
+
+
+def _print_estimate(planned: list, concurrent: int, costing: Any) -> Any:
+    """The cost estimate of ``planned`` (run, step it starts from) on ``concurrent`` workers,
+    printed; returns it (None when off: :mod:`benchsuite.grid.cost`)."""
     from benchsuite.grid.cost import estimate_and_print
     from benchsuite.grid.executors.local import threads_per_run
 
@@ -313,7 +355,10 @@ def _planned_action(planned: Any, retry_failed: bool) -> tuple[str, str, str]:
     return state.value, "run", ""
 
 
-def _run_grid(specs: list, runner: Executor, retry_failed: bool, costing: Any) -> int:
+def _run_grid(
+    specs: list, runner: Executor, retry_failed: bool, costing: Any,
+    finish_by_s: float | None = None,
+) -> int:
     """Plan ``specs``, hand what is left to do to ``runner``, say what became of it; the exit
     status: 0 all done (or skipped), 1 a run failed, 130 stopped before the end."""
     from benchsuite.grid import eta, ledger
@@ -348,7 +393,12 @@ def _run_grid(specs: list, runner: Executor, retry_failed: bool, costing: Any) -
         err_console.print(f"[yellow]warning:[/yellow] {escape(warning)}", highlight=False)
     todo = fair_order(todo)  # the order the executors start them in, shown as such
     planned = [(s, last_recorded_step(s.run_dir)) for s in todo]
-    plans = _print_estimate(planned, concurrent, costing)
+    estimate = _print_estimate(planned, concurrent, costing)
+    plans = estimate.plans if estimate is not None else {}
+    if finish_by_s is not None:
+        todo = _finish_by(todo, estimate, concurrent, finish_by_s)
+        if not todo:
+            return 0
     record_call(todo, sys.argv[1:], Path.cwd())  # so bench status can say how to resume
     view = ProgressView(todo, console, concurrent, notes_console=err_console, plans=plans)
     with view:

@@ -143,6 +143,9 @@ class GridEstimate:
     """Runs left out of the totals: no estimate for their cell."""
     plans: dict[str, PhaseCosts] = field(default_factory=dict)
     """Central phase costs by run id, for the live ETAs."""
+    high_wall_s: dict[str, float] = field(default_factory=dict)
+    """Wall seconds of each estimated run from its start step, at the high end of its cell's
+    range (``--finish-by`` plans with it)."""
 
 
 def estimate_grid(
@@ -177,7 +180,59 @@ def estimate_grid(
         wall_s=Spread(*walls) if known else None,
         unestimated=len(planned) - len(known),
         plans={s.run_id: phase_costs(s, c, "mid", stretch) for s, _, c in known},
+        high_wall_s={s.run_id: run_wall_s(s, c, step, stretch) for s, step, c in known},
     )
+
+
+def run_wall_s(spec: RunSpec, costs: StepCosts, from_step: int, stretch: float = 1.0) -> float:
+    """Wall seconds ``spec``'s run takes from ``from_step`` to its end at the high end of its
+    costs, on cores of its own, ``stretch`` times longer where runs share cores."""
+    per_cpu = min(1.0, costs.wall_per_cpu) * stretch
+    return run_cpu_s(spec, costs, from_step).high * per_cpu
+
+
+FINISH_BY_MARGIN = 1.25
+"""``--finish-by`` starts a run only if this many times its high-end estimate fits: a 300k-step
+Walker2d-v5 td3 run took 1.22x the central estimate its 300-step calibration gave (and 1.18x
+the high end; docs/performance.md), a calibration sees neither a grown replay buffer nor the
+slower steps of a machine whose every core is busy."""
+
+
+@dataclass(frozen=True)
+class FinishPlan:
+    """Which runs of a grid ``--finish-by`` starts: those that, started in order on the
+    workers as each frees, end within the time at the high end of their estimate times
+    :data:`FINISH_BY_MARGIN`; the rest, each with why, are left for a later call."""
+
+    start: list[RunSpec]
+    left: list[tuple[RunSpec, str]]
+
+
+def finish_plan(
+    todo: Sequence[RunSpec], estimate: GridEstimate, workers: int, within_s: float
+) -> FinishPlan:
+    """Plan ``todo`` (in start order) on ``workers`` slots so that every run started ends within
+    ``within_s`` seconds: a run takes the first free slot if its margined high-end time fits
+    there, and is left out otherwise (the slot stays free for a shorter run after it); a run
+    without an estimate is left out, since nothing says when it would end."""
+    free = [0.0] * max(1, workers)
+    start: list[RunSpec] = []
+    left: list[tuple[RunSpec, str]] = []
+    for spec in todo:
+        need = estimate.high_wall_s.get(spec.run_id)
+        if need is None:
+            left.append((spec, "no cost estimate for its cell"))
+            continue
+        need *= FINISH_BY_MARGIN
+        slot = min(range(len(free)), key=free.__getitem__)
+        if free[slot] + need > within_s:
+            ends = format_duration(free[slot] + need)
+            left.append((spec, f"would end {ends} after the start (its high estimate x "
+                               f"{FINISH_BY_MARGIN}, from {format_duration(free[slot])})"))
+            continue
+        free[slot] += need
+        start.append(spec)
+    return FinishPlan(start, left)
 
 
 def _total(spreads: Iterable[Spread]) -> Spread | None:
@@ -454,12 +509,12 @@ def estimate_and_print(
     options: EstimateOptions,
     console: Console,
     err_console: Console,
-) -> dict[str, PhaseCosts]:
+) -> GridEstimate | None:
     """Estimate the runs ``planned`` (each with the step it starts from, in start order) on
-    ``workers`` runs of ``threads`` torch threads, print the estimate, and return its central
-    phase costs by run id (for the live ETAs); nothing when the estimate is off."""
+    ``workers`` runs of ``threads`` torch threads, print the estimate, and return it (None when
+    the estimate is off)."""
     if not options.enabled or not planned:
-        return {}
+        return None
     arms = list({(s.env_id, s.algo): s for s, _ in planned}.values())
 
     def announce(line: str) -> None:
@@ -474,7 +529,7 @@ def estimate_and_print(
     warning = day_warning(estimate)
     if warning:
         err_console.print(f"[yellow]warning:[/yellow] {escape(warning)}", highlight=False)
-    return estimate.plans
+    return estimate
 
 
 def hours(seconds: float) -> str:

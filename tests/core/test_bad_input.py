@@ -48,6 +48,8 @@ def _without(args: list[str], flag: str) -> list[str]:
             "'tau' = 0.0 is out of range (algorithm 'sac' on Pendulum-v1): allowed > 0 and <= 1",
         ),
         ([*BASE, "--set", "gradient_steps=0"], "'gradient_steps' = 0 is out of range"),
+        ([*BASE, "--finish-by", "soon"], "--finish-by expects a positive duration"),
+        ([*BASE, "--finish-by", "1h", "--no-estimate"], "--finish-by plans with the cost estimate"),
     ],
 )
 def test_bad_cli_input(bench, tmp_path, args, message):
@@ -208,3 +210,4 @@ def test_runs_one_level_up_are_refused_not_rerun(bench, tmp_path):
     (copied / "default").mkdir()
     (copied / "Pendulum-v1").rename(copied / "default" / "Pendulum-v1")  # the fix it gives
     assert "1 already done" in bench(*grid, "--out", str(copied)).out
+

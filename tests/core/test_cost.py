@@ -447,3 +447,19 @@ def test_summaries_before_machines_were_recorded_give_their_fingerprints_kind() 
     resumed_here = RunSummary("r", RunState.DONE, machines=again,
                               fingerprint={"cpu": "AMD EPYC", "cpu_facts": facts})  # fmt: skip
     assert resumed_here.cpu_kinds() == ((0, zen1), (9, "AMD EPYC"), (15, zen1), (20, zen1))
+
+
+def test_finish_by_leaves_a_run_it_cannot_price_and_writes_nothing(bench, tmp_path):
+    """`bench run --finish-by` with no recorded run and no calibration (--no-calibrate): no
+    estimate says when the run would end, so it is not started, the reason printed, nothing
+    written; --dry-run shows the same plan."""
+    out = tmp_path / "results"
+    args = ["run", "--algo", "td3", "--env", "Pendulum-v1", "--steps", "300", "--set",
+            "learning_starts=100", "--estimate", "--no-calibrate", "--finish-by", "1h", "--out",
+            str(out)]
+    for extra in (["--dry-run"], []):
+        result = bench(*args, *extra)
+        assert result.code == 0, result.err
+        assert "not starting Pendulum-v1/td3/seed-0: no cost estimate for its cell" in result.err
+        assert "--finish-by 1h00m: 0 of 1 runs fit and start; 1 left for a later call" in result.out
+        assert not (out / "default").exists()

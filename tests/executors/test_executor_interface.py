@@ -84,3 +84,54 @@ def test_bench_run_drives_any_executor_through_the_interface(tmp_path, capsys):
     assert [s.run_id for s in runner.handed] == [s.run_id for s in specs]
     assert "2 of 2 runs finished" in out
     assert "--stop-after: the grid was stopped after 1m" in out
+
+
+def _estimate(specs: list[RunSpec], seconds: list[float | None]):
+    """A grid estimate that prices each of ``specs`` at its ``seconds`` (None: no estimate)."""
+    from benchsuite.grid.cost import GridEstimate
+
+    high = {s.run_id: t for s, t in zip(specs, seconds, strict=True) if t is not None}
+    return GridEstimate(cells=[], workers=1, runs=len(specs), cpu_s=None, wall_s=None,
+                        high_wall_s=high)
+
+
+def _specs(tmp_path, seeds: int) -> list[RunSpec]:
+    fields = dict(out=str(tmp_path), algo=["td3"], env=["Pendulum-v1"], seeds=seeds, steps=300,
+                  eval_every=150, set={"learning_starts": 100})
+    return expand(build_experiment({}, fields))
+
+
+def test_finish_plan_starts_what_ends_in_time_on_the_freed_slots(tmp_path):
+    """Two workers, 100 s: runs of 40, 70, 50, 30 and 90 s (x 1.25 = 50, 87.5, 62.5, 37.5,
+    112.5) in that order: the first two start at 0; the third would end at 112.5 on the slot
+    freed at 50 and is left; the fourth takes that slot (50 + 37.5 = 87.5); the fifth fits no
+    slot; a run without an estimate never starts."""
+    from benchsuite.grid.cost import FINISH_BY_MARGIN, finish_plan
+
+    assert FINISH_BY_MARGIN == 1.25
+    specs = _specs(tmp_path, 6)
+    estimate = _estimate(specs, [40.0, 70.0, 50.0, 30.0, 90.0, None])
+    plan = finish_plan(specs, estimate, workers=2, within_s=100.0)
+    assert plan.start == [specs[0], specs[1], specs[3]]
+    assert [s for s, _ in plan.left] == [specs[2], specs[4], specs[5]]
+    why = {s.run_id: w for s, w in plan.left}
+    assert why[specs[2].run_id] == (
+        "would end 1m52s after the start (its high estimate x 1.25, from 50s)")
+    assert why[specs[5].run_id] == "no cost estimate for its cell"
+    assert finish_plan(specs, estimate, workers=1, within_s=10.0).start == []
+
+
+def test_bench_run_finish_by_hands_the_executor_only_the_runs_that_fit(
+    tmp_path, capsys, monkeypatch
+):
+    specs = _specs(tmp_path, 3)
+    monkeypatch.setattr(cli, "_print_estimate",
+                        lambda planned, concurrent, costing: _estimate(specs, [10.0, 1e6, 20.0]))
+    runner = Recording()
+    code = cli._run_grid(specs, runner, retry_failed=False, costing=EstimateOptions(),
+                         finish_by_s=60.0)
+    captured = capsys.readouterr()
+    assert code == 0
+    assert [s.run_id for s in runner.handed] == [specs[0].run_id, specs[2].run_id]
+    assert f"not starting {specs[1].label}: would end" in captured.err
+    assert "--finish-by 1m00s: 2 of 3 runs fit and start; 1 left for a later call" in captured.out
