@@ -137,7 +137,7 @@ def improvement_table(csv: Path) -> str:
     lines = [f"| {_tasks(tasks)}, {budget(csv)} steps | P(A > B) | 95% CI |", "|---|---|---|"]
     for r in pairs.sort_values(["algorithm_a", "algorithm_b"]).itertuples():
         lines.append(f"| {r.algorithm_a} > {r.algorithm_b} | {r.p_improvement:.2f} "
-                     f"| [{r.ci_low:.2f}, {r.ci_high:.2f}] |")
+                     f"| {_interval(r.ci_low, r.ci_high)} |")
     return "\n".join(lines) + "\n"
 
 

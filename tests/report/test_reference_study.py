@@ -297,7 +297,9 @@ def test_the_docs_improvement_table_is_the_reports(study) -> None:
                               for y in finals[(t, b)]]) for t in shared])
         theirs = report.loc[(a, b)]
         assert theirs.p_improvement == pytest.approx(p, abs=1e-9), (a, b)
-        assert doc[f"{a} > {b}"] == [f"{p:.2f}", f"[{theirs.ci_low:.2f}, {theirs.ci_high:.2f}]"]
+        ci = ("no CI: 1 run" if np.isnan(theirs.ci_low)
+              else f"[{theirs.ci_low:.2f}, {theirs.ci_high:.2f}]")
+        assert doc[f"{a} > {b}"] == [f"{p:.2f}", ci]
 
 
 def test_the_docs_prune_tables_are_the_event_files(study) -> None:
