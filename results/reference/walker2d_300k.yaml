@@ -17,11 +17,12 @@
 #   allows, gamid and pmoe at their authors' settings with 3 seeds each
 #   (`--algo gamid,pmoe --seeds 3`).
 # Cost per run, by CPU kind (`bench run <this file> --dry-run` prints it for the machine at hand,
-# from a calibration): AMD EPYC Zen 5 (family 26 model 2) td3 1.3 CPU-hours, sac 1.4,
-# aeap-aggressive 1.0, aeap-conservative 0.9, gamid 1.3, pmoe 5.1; AMD EPYC Zen 1 (family 23
-# model 1, AVX2) td3 2.8, sac 2.9, aeap-aggressive 3.0, aeap-conservative 2.7. On a Zen 5 two
-# runs fit a 3-hour working session on 2 cores; on a Zen 1 none does. Commit each finished run at
-# once (`bench export`); a checkpoint does not outlive the machine.
+# from a calibration): AMD EPYC Zen 5 (family 26 model 2), measured on seed 0: td3 1.26
+# CPU-hours, sac 1.26, aeap-aggressive 0.85, aeap-conservative 0.86 (estimated: gamid 1.3, pmoe
+# 5.1); AMD EPYC Zen 1 (family 23 model 1, AVX2), estimated: td3 2.8, sac 2.9, aeap-aggressive
+# 3.0, aeap-conservative 2.7. On a Zen 5 two runs fit a 3-hour working session per core; on a
+# Zen 1 none does. `--finish-by 2h40m` starts only the runs that end in time. Commit each
+# finished run at once (`bench export`); a checkpoint does not outlive the machine.
 #   bench run results/reference/walker2d_300k.yaml --algo td3,sac,aeap-aggressive,aeap-conservative --out <folder>
 #   bench run results/reference/walker2d_300k.yaml --algo gamid,pmoe --seeds 3 --out <folder>
 #   bench report <folder>/walker2d_300k --final lastK --last-k 5 --paper
