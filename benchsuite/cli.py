@@ -165,7 +165,6 @@ def run(
 ) -> None:
     """Run the grid algorithms x environments x seeds; skip finished runs, resume others."""
     from benchsuite.grid.experiment import build_experiment, expand, load_experiment_file
-    from benchsuite.run.stopping import parse_duration
 
     if executor not in ("local", "ray"):
         raise UserError(f"--executor must be local or ray, got '{executor}'")
@@ -181,18 +180,8 @@ def run(
             raise UserError(f"{flag} must be a positive number of {unit}, got {value}")
     if threads_per_run is not None and threads_per_run <= 0:
         raise UserError(f"--threads-per-run must be positive, got {threads_per_run}")
-    stop_after_s = None if stop_after is None else parse_duration(stop_after)
-    if stop_after is not None and stop_after_s is None:
-        raise UserError(
-            f"--stop-after expects a positive duration such as 2h30m, 90m, 45s or 3600 "
-            f"(seconds), got '{stop_after}'"
-        )
-    finish_by_s = None if finish_by is None else parse_duration(finish_by)
-    if finish_by is not None and finish_by_s is None:
-        raise UserError(
-            f"--finish-by expects a positive duration such as 2h30m, 90m, 45s or 3600 "
-            f"(seconds), got '{finish_by}'"
-        )
+    stop_after_s = _duration_option("--stop-after", stop_after)
+    finish_by_s = _duration_option("--finish-by", finish_by)
     if finish_by_s is not None and not estimate:
         raise UserError("--finish-by plans with the cost estimate: drop --no-estimate "
                         "(or BENCH_ESTIMATE=0)")
@@ -249,6 +238,21 @@ def run(
             **shared,
         )
     raise typer.Exit(_run_grid(specs, runner, retry_failed, costing, finish_by_s))
+
+
+def _duration_option(flag: str, value: str | None) -> float | None:
+    """Seconds of a duration option (``2h30m``, ``90m``, ``45s``, ``3600``); None when not given."""
+    from benchsuite.run.stopping import parse_duration
+
+    if value is None:
+        return None
+    seconds = parse_duration(value)
+    if seconds is None:
+        raise UserError(
+            f"{flag} expects a positive duration such as 2h30m, 90m, 45s or 3600 (seconds), "
+            f"got '{value}'"
+        )
+    return seconds
 
 
 def _setup_warnings(specs: list, force: bool) -> dict[str, list[str]]:

@@ -97,13 +97,19 @@ def phase_costs(
 ) -> PhaseCosts:
     """Wall seconds per phase of a run of ``spec`` (``which``: the low, mid or high learning
     cost), on cores of its own, ``stretch`` times longer where runs share cores."""
-    per_cpu = min(1.0, costs.wall_per_cpu) * stretch
+    per_cpu = wall_per_cpu_s(costs, stretch)
     learning = getattr(costs.learning_cpu_s, which)
     return PhaseCosts(
         warmup_s=costs.warmup_cpu_s * per_cpu,
         learning_s=learning * per_cpu,
         eval_s=costs.eval_episode_s * spec.eval_episodes * stretch,
     )
+
+
+def wall_per_cpu_s(costs: StepCosts, stretch: float = 1.0) -> float:
+    """Wall seconds per CPU-second of a run's training: at most 1 on cores of its own (a run
+    that waits on nothing else), ``stretch`` times more where runs share cores."""
+    return min(1.0, costs.wall_per_cpu) * stretch
 
 
 def stretch_for(workers: int, threads: int, cores: int | None = None) -> float:
@@ -187,15 +193,14 @@ def estimate_grid(
 def run_wall_s(spec: RunSpec, costs: StepCosts, from_step: int, stretch: float = 1.0) -> float:
     """Wall seconds ``spec``'s run takes from ``from_step`` to its end at the high end of its
     costs, on cores of its own, ``stretch`` times longer where runs share cores."""
-    per_cpu = min(1.0, costs.wall_per_cpu) * stretch
-    return run_cpu_s(spec, costs, from_step).high * per_cpu
+    return run_cpu_s(spec, costs, from_step).high * wall_per_cpu_s(costs, stretch)
 
 
 FINISH_BY_MARGIN = 1.25
 """``--finish-by`` starts a run only if this many times its high-end estimate fits: a 300k-step
-Walker2d-v5 td3 run took 1.22x the central estimate its 300-step calibration gave (and 1.18x
-the high end; docs/performance.md), a calibration sees neither a grown replay buffer nor the
-slower steps of a machine whose every core is busy."""
+Walker2d-v5 td3 run took 1.26x the central estimate its 300-step calibration gave (1.15x the
+high end; docs/performance.md, "At 300k steps"): a calibration sees neither a grown replay
+buffer nor a run's later steady state."""
 
 
 @dataclass(frozen=True)
