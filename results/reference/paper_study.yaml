@@ -18,17 +18,18 @@ workers: 2
 set:
   learning_starts: 5000
 variants:
-  # The pruned arms ran the redundancy rule as Algorithm 1 prints it (pruning.distance: mean);
-  # the default is now the reading Fig. 8's runs chose (max, docs/reproduction.md), so the
-  # file pins the reading its committed runs used. walker2d_300k.yaml runs the default.
+  # The pruned arms run the redundancy rule at its default reading, max (the closest pair's
+  # largest per-dimension gap against zeta: the reading Fig. 8's runs chose,
+  # docs/reproduction.md). Their earlier runs under the other reading (mean, as Algorithm 1
+  # prints it) are in results/reference/earlier_settings/.
   # SimBa as the AEAP paper ran it: its Table 4 adjustments of SimBa's defaults, the simba
   # plugin's aeap_paper preset (tau 5e-3 -> 1e-3, actor learning rate 1e-4 -> 3e-4, replay
   # ratio 2 -> 1: gradient_steps 1). `bench show simba-table4 --experiment <this file>` prints
   # the resolved config and those three changes. The runs made earlier with SimBa's own
   # defaults (another algorithm than the paper's) are in results/reference/earlier_settings/.
   simba-table4: {algo: simba, preset: aeap_paper}
-  aeap-conservative: {algo: aeap, preset: conservative, config: {pruning: {kappa: 5000, distance: mean}}}
-  aeap-aggressive: {algo: aeap, preset: aggressive, config: {pruning: {kappa: 5000, distance: mean}}}
+  aeap-conservative: {algo: aeap, preset: conservative, config: {pruning: {kappa: 5000}}}
+  aeap-aggressive: {algo: aeap, preset: aggressive, config: {pruning: {kappa: 5000}}}
 config:
-  gamid-pruned: {pruning: {kappa: 5000, distance: mean}}
-  pmoe-pruned: {pruning: {kappa: 5000, distance: mean}}
+  gamid-pruned: {pruning: {kappa: 5000}}
+  pmoe-pruned: {pruning: {kappa: 5000}}

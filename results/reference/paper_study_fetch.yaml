@@ -17,16 +17,16 @@ eval_episodes: 10
 checkpoint_every: 4000
 workers: 2
 variants:
-  # The pruned arms ran the redundancy rule as Algorithm 1 prints it (pruning.distance: mean),
-  # pinned here because the default is now max (docs/reproduction.md, Fig. 8's two readings).
+  # The pruned arms run the redundancy rule at its default reading, max (docs/reproduction.md,
+  # Fig. 8's two readings); their earlier runs under mean are in results/reference/earlier_settings/.
   # SimBa as the AEAP paper ran it: its Table 4 adjustments of SimBa's defaults, the simba
   # plugin's aeap_paper preset (tau 5e-3 -> 1e-3, actor learning rate 1e-4 -> 3e-4, replay
   # ratio 2 -> 1: gradient_steps 1). `bench show simba-table4 --experiment <this file>` prints
   # the resolved config and those three changes. The runs made earlier with SimBa's own
   # defaults (another algorithm than the paper's) are in results/reference/earlier_settings/.
   simba-table4: {algo: simba, preset: aeap_paper}
-  aeap-conservative: {algo: aeap, preset: conservative, config: {pruning: {kappa: 2000, distance: mean}}}
-  aeap-aggressive: {algo: aeap, preset: aggressive, config: {pruning: {kappa: 2000, distance: mean}}}
+  aeap-conservative: {algo: aeap, preset: conservative, config: {pruning: {kappa: 2000}}}
+  aeap-aggressive: {algo: aeap, preset: aggressive, config: {pruning: {kappa: 2000}}}
 config:
-  gamid-pruned: {pruning: {kappa: 2000, distance: mean}}
-  pmoe-pruned: {pruning: {kappa: 2000, distance: mean}}
+  gamid-pruned: {pruning: {kappa: 2000}}
+  pmoe-pruned: {pruning: {kappa: 2000}}
