@@ -81,23 +81,33 @@ def scores_table(csv: Path, task: str) -> str:
 
 def cpu_table(csv: Path, task: str) -> str:
     """Training CPU seconds per run, cheapest first, as a ratio to td3's, and the members left;
-    ``†`` after a cell the report marks unfair (its reason in efficiency.csv)."""
+    ``†`` after a cell the report marks unfair (its reason in efficiency.csv). A CPU-second of
+    another CPU is another unit, so the ratio is given only where the cell's runs trained on
+    the CPU model td3's did (``-`` elsewhere), and a task whose runs span CPU models gets a
+    column naming each cell's."""
     eff = _rows(pd.read_csv(csv / "efficiency.csv"), task).dropna(
         subset=["train_time_cpu_s_mean"])
+    models = eff.cpu_models.fillna("") if "cpu_models" in eff else pd.Series("", eff.index)
     td3 = eff.loc["td3", "train_time_cpu_s_mean"] if "td3" in eff.index else np.nan
-    lines = [f"| {task}, {budget(csv)} steps | CPU-s per run | / td3 | active members at the end |",
-             "|---|---|---|---|"]
+    td3_cpu = models.get("td3", "")
+    several = len({m for cell in models for m in cell.split("; ") if m}) > 1
+    head = f"| {task}, {budget(csv)} steps | CPU-s per run | / td3 | active members at the end |"
+    lines = [head + (" CPU |" if several else ""),
+             "|---|---|---|---|" + ("---|" if several else "")]
     for algo, r in eff.sort_values("train_time_cpu_s_mean").iterrows():
         spread = _mean_std(r.train_time_cpu_s_mean, r.train_time_cpu_s_std, r.runs_done)
         mark = " †" if r.unfair else ""
-        ratio = _ratio(r.train_time_cpu_s_mean, td3)
-        lines.append(f"| {algo} (n={int(r.runs_done)}){mark} | {spread} | {ratio} "
-                     f"| {r.final_active_actors_mean:.3g} |")
+        same_cpu = not several or (models[algo] == td3_cpu and "; " not in td3_cpu)
+        ratio = _ratio(r.train_time_cpu_s_mean, td3 if same_cpu else np.nan)
+        line = (f"| {algo} (n={int(r.runs_done)}){mark} | {spread} | {ratio} "
+                f"| {r.final_active_actors_mean:.3g} |")
+        lines.append(line + (f" {models[algo] or '-'} |" if several else ""))
     return "\n".join(lines) + "\n"
 
 
 def _ratio(value: float, td3: float) -> str:
-    """``value / td3`` to two decimals; ``-`` while the task has no done td3 run."""
+    """``value / td3`` to two decimals; ``-`` while the task has no done td3 run on the same
+    CPU model."""
     return "-" if np.isnan(td3) else f"{value / td3:.2f}"
 
 

@@ -208,6 +208,31 @@ def test_the_docs_tables_quote_the_committed_runs(study) -> None:
         assert cpu[key][0] == _mean_std(times), key
 
 
+def test_the_docs_cpu_ratios_compare_one_cpu_model(study) -> None:
+    """The CPU tables' ``/ td3`` is the cell's mean training CPU seconds over td3's where the
+    cell's runs and td3's trained on one CPU model, and ``-`` where they did not (a CPU-second
+    of another CPU is another unit): read from the runs' summaries, not from the report."""
+    spec, _, runs = study
+    cpu = _doc_tables("CPU-s per run", spec.budget)
+    checked = 0
+    for task in MUJOCO:
+        kinds = {label: {kind for r in cell for _, kind in r["summary"].cpu_kinds()}
+                 for (env, label), cell in runs.items() if env == task}
+        if "td3" not in kinds:
+            continue
+        several = len(set().union(*kinds.values())) > 1
+        td3 = np.mean([r["summary"].time_train_cpu_s for r in runs[(task, "td3")]])
+        for label, models in kinds.items():
+            ratio = cpu[(task, label)][1]
+            if several and (models != kinds["td3"] or len(models) > 1):
+                assert ratio == "-", (task, label)
+            else:
+                mean = np.mean([r["summary"].time_train_cpu_s for r in runs[(task, label)]])
+                assert ratio == f"{mean / td3:.2f}", (task, label)
+            checked += 1
+    assert checked
+
+
 def test_the_docs_cpu_tables_mark_the_reports_unfair_timings(study) -> None:
     """A CPU-time row ends its label with a dagger exactly when the report marks that cell's
     timing unfair (less CPU, more co-runners, another CPU model); every cell the report rates
