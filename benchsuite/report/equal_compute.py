@@ -202,7 +202,7 @@ def _other_cpu(cond: CellConditions | None, usual: str | None) -> bool:
     """Whether some run of the cell trained on another CPU model than most of the task's."""
     if cond is None or usual is None:
         return False
-    return any(models and set(models) != {usual} for models in cond.run_cpus)
+    return any(models and set(models) != {usual} for models in cond.run_cpus)  # SPLIT: any
 
 
 def _budget_label(multiple: int, value: float) -> str:

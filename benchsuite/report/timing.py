@@ -16,7 +16,8 @@ done runs, on average,
 - trained, all or in part, on another CPU kind than most of the task's runs did (a run's
   ``summary.json: machines``; a run resumed on another machine met two; the kind is the model
   name with family, model and vector ISA, as two CPUs a virtual machine names alike can differ
-  2x): on either clock, since a CPU-second of another CPU is another unit.
+  2x): on either clock, since a CPU-second of another CPU is another unit. Where two kinds tie
+  for the most runs, every cell is marked: neither side is the usual one.
 
 Only the disadvantaged side is marked: its wall-clock is inflated by its conditions, the
 other's is not (for the CPU rule: the runs on the task's less usual CPU). Algorithms without
@@ -159,14 +160,21 @@ def _cell(runs: list[Run]) -> CellConditions:
     )
 
 
+SPLIT = ""
+"""What :func:`usual_cpu` gives when two or more CPU models share the most runs of a task:
+no model is the usual one, so every cell with a known CPU is on "another" CPU."""
+
+
 def usual_cpu(cells: Iterable[CellConditions]) -> str | None:
     """The CPU model that trained most of ``cells``' runs (a run counts once per model it
-    met; ties: the first by name), or None when they all trained on one model (or none is
-    known): then no timing is on another CPU."""
+    met), :data:`SPLIT` when several models tie for the most (no side of such a split is the
+    fair one), or None when they all trained on one model (or none is known): then no timing
+    is on another CPU."""
     counts = Counter(m for cell in cells for models in cell.run_cpus for m in set(models))
     if len(counts) < 2:
         return None
-    return min(counts, key=lambda m: (-counts[m], m))
+    (first, most), (_, second) = counts.most_common(2)
+    return first if most > second else SPLIT
 
 
 def unfair_reason(
@@ -179,7 +187,13 @@ def unfair_reason(
     crowded (co-runners, method) cell of its task, or with the CPU model that trained most of
     the task's runs (``usual``, see :func:`usual_cpu`), or None."""
     reasons = []
-    if usual is not None:
+    if usual == SPLIT:
+        if any(cell.run_cpus):
+            reasons.append(
+                f"other CPU: the task's runs split evenly between CPU models; this cell's "
+                f"trained on {', '.join(cell.cpus)}"
+            )
+    elif usual is not None:
         elsewhere = [models for models in cell.run_cpus if models and set(models) != {usual}]
         if elsewhere:
             others = ", ".join(m for m in cell.cpus if m != usual)

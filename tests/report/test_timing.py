@@ -20,6 +20,7 @@ from benchsuite.report.timing import (
     timing_conditions,
     train_time,
     unfair_reason,
+    SPLIT,
     usual_cpu,
 )
 from benchsuite.store.results import cpu_kind
@@ -124,15 +125,23 @@ def test_runs_on_another_cpu_are_marked_on_either_clock(tmp_path: Path) -> None:
     assert _shown_efficiency(root)["aeap †"]["Timing"] == f"unfair: {reason}"
 
 
-def test_one_cpu_model_marks_nothing_and_ties_go_by_name() -> None:
+def test_one_cpu_model_marks_nothing_and_a_tie_has_no_usual_model() -> None:
     def cell(*models: tuple[str, ...]) -> CellConditions:
         return CellConditions(cpu_share=1.0, cpu_share_std=0.0, co_runners=0.0, exclusive=0,
                               runs=len(models), run_cpus=models)
 
     assert usual_cpu([cell(("A",), ("A",)), cell(("A",))]) is None
-    assert usual_cpu([cell(("B",)), cell(("A", "B"), ("A",))]) == "A"  # A: 2 runs, B: 2 runs
+    assert usual_cpu([cell(("B",)), cell(("A", "B"), ("A",))]) == SPLIT  # A: 2 runs, B: 2 runs
+    assert usual_cpu([cell(("B",)), cell(("A",), ("A",)), cell(("C",))]) == "A"
     assert usual_cpu([cell(("B",), ("B",)), cell(("A",))]) == "B"
     assert usual_cpu([cell((), ())]) is None  # nothing known
+    split = [cell(("A",), ("A",)), cell(("B",), ("B",)), cell(())]
+    reasons = [unfair_reason(c, (1.0, "x"), (0.0, "x"), usual_cpu(split)) for c in split]
+    assert reasons[:2] == [
+        "other CPU: the task's runs split evenly between CPU models; this cell's trained on A",
+        "other CPU: the task's runs split evenly between CPU models; this cell's trained on B",
+    ]
+    assert reasons[2] is None  # no CPU known: nothing to compare
 
 
 def _efficiency(root: Path, out: Path, **kwargs: object) -> pd.DataFrame:
