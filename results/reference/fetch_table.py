@@ -11,7 +11,8 @@
 One row per algorithm folder under ``RESULTS/FetchReach-v4`` (the report's label), best final
 success rate first: seeds, the final success rate (mean of each run's last 3 evaluations; mean
 ± std over the seeds), each seed's first evaluation at success >= 0.9, and the training CPU
-seconds per run. TITLE (default ``FetchReach-v4``) heads the table's first column. ``--write``
+seconds per run; where the rows' runs trained on more than one CPU model, a last column names
+each row's (a CPU-second of another CPU is another unit). TITLE (default ``FetchReach-v4``) heads the table's first column. ``--write``
 replaces the table between ``<!-- fetch-table TITLE -->`` and ``<!-- /fetch-table -->`` in the
 doc. tests/report/test_reference_study.py checks the doc's tables against the runs
 independently of this script.
@@ -28,6 +29,7 @@ import numpy as np
 
 from benchsuite.report.dataset import method_label
 from benchsuite.report.loader import load_results
+from benchsuite.store.results import read_summary
 
 TASK = "FetchReach-v4"
 COLUMNS = ["seeds", "final success rate: mean ± std", "first evaluation at success >= 0.9",
@@ -48,8 +50,9 @@ def table(results: Path, title: str) -> str:
     rows = []
     for algo_dir in sorted(p for p in root.iterdir() if p.is_dir()):
         runs = sorted(algo_dir.glob("seed-*"))
-        finals, firsts, cpus = [], [], []
+        finals, firsts, cpus, kinds = [], [], [], {}
         for run in runs:
+            kinds |= {kind: None for _, kind in read_summary(run).cpu_kinds()}
             lines = (run / "metrics.jsonl").read_text().splitlines()
             evals = [json.loads(line) for line in lines if line.strip()]
             finals.append(float(np.mean([e["eval_success_rate"] for e in evals[-3:]])))
@@ -58,9 +61,13 @@ def table(results: Path, title: str) -> str:
             cpus.append(json.loads((run / "summary.json").read_text())["time_train_cpu_s"])
         final = f"{np.mean(finals):.2f} ± {np.std(finals):.2f}"
         cells = [str(len(runs)), final, ", ".join(firsts), _mean_std(cpus, ",.0f")]
-        rows.append((-np.mean(finals), labels[algo_dir], cells))
-    lines = [f"| {title}, 20k steps | " + " | ".join(COLUMNS) + " |", "|---|---|---|---|---|"]
-    lines += [f"| {label} | " + " | ".join(cells) + " |" for _, label, cells in sorted(rows)]
+        rows.append((-np.mean(finals), labels[algo_dir], cells, "; ".join(kinds)))
+    several = len({k for *_, cpu in rows for k in cpu.split("; ") if k}) > 1
+    columns = COLUMNS + (["CPU"] if several else [])
+    lines = [f"| {title}, 20k steps | " + " | ".join(columns) + " |",
+             "|---" * (len(columns) + 1) + "|"]
+    lines += [f"| {label} | " + " | ".join(cells + ([cpu or "-"] if several else [])) + " |"
+              for _, label, cells, cpu in sorted(rows)]
     return "\n".join(lines) + "\n"
 
 

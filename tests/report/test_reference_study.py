@@ -419,13 +419,22 @@ def test_the_docs_fetch_tables_quote_the_committed_runs(tmp_path: Path, experime
             for r in runs
         ]
         cpu = [r["summary"].time_train_cpu_s for r in runs]
-        assert doc[label] == [
+        assert doc[label][:4] == [
             str(len(runs)),
             f"{np.mean(finals):.2f} ± {np.std(finals):.2f}",
             ", ".join(firsts),
             _mean_std(cpu),
         ], label
         assert table2.loc[label, "mean"] == pytest.approx(np.mean(finals))
+    # A table whose runs trained on several CPU models names each row's (CPU-seconds of two
+    # models are two units); one on a single model has no such column.
+    kinds = {label: list(dict.fromkeys(k for r in runs for _, k in r["summary"].cpu_kinds()))
+             for label, runs in cells.items()}
+    if len({k for ks in kinds.values() for k in ks}) > 1:
+        assert {label: row[4] for label, row in doc.items()} == {
+            label: "; ".join(ks) or "-" for label, ks in kinds.items()}
+    else:
+        assert all(len(row) == 4 for row in doc.values())
 
 
 def test_the_docs_exploration_table_is_the_reports(tmp_path: Path) -> None:
