@@ -436,34 +436,47 @@ def default_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
     return list(combinations(sorted(methods), 2))
 
 
+def improvement_verdict(a: str, b: str, low: float, high: float) -> str:
+    """What P(A > B)'s 95% interval decides: ``A ahead`` when it lies wholly above 0.5, ``B
+    ahead`` when wholly below, else ``undecided`` (also without an interval: 1 run a side)."""
+    if math.isnan(low) or math.isnan(high) or low <= 0.5 <= high:
+        return "undecided"
+    return f"{a} ahead" if low > 0.5 else f"{b} ahead"
+
+
 def improvement_table(
     data: Dataset, pairs: Sequence[tuple[str, str]], reps: int = 2000, seed: int = 0
 ) -> Table:
-    """Probability of improvement P(A > B) for each pair, on the tasks both have."""
-    header = ["A", "B", "P(A > B) [95% CI]", "Tasks"]
-    columns = ["algorithm_a", "algorithm_b", "p_improvement", "ci_low", "ci_high", "tasks"]
+    """Probability of improvement P(A > B) for each pair, on the tasks both have, and what its
+    interval decides (:func:`improvement_verdict`)."""
+    header = ["A", "B", "P(A > B) [95% CI]", "Verdict", "Tasks"]
+    columns = ["algorithm_a", "algorithm_b", "p_improvement", "ci_low", "ci_high", "verdict",
+               "tasks"]
     table = Table("improvement", "Probability of improvement", header, columns=columns)
     single: set[str] = set()  # methods with 1 run per task in some pair
     for a, b in pairs:
         record: dict[str, Scalar] = {"algorithm_a": a, "algorithm_b": b}
         tasks = common_tasks(data, [a, b])
         if not tasks:
-            table.rows.append(Row("", [Cell(a), Cell(b), Cell(DASH), Cell("0")]))
+            table.rows.append(Row("", [Cell(a), Cell(b), Cell(DASH), Cell(DASH), Cell("0")]))
             table.records.append({**record, "tasks": 0})
             continue
         scores_a, scores_b = score_matrix(data, a, tasks), score_matrix(data, b, tasks)
         single |= {m for m, x in ((a, scores_a), (b, scores_b)) if x.shape[0] < 2}
         est = improvement_ci(scores_a, scores_b, reps=reps, seed=seed)
-        table.rows.append(
-            Row("", [Cell(a), Cell(b), Cell(_ci_text(est), est.point), Cell(str(len(tasks)))])
-        )
-        record |= {"p_improvement": est.point, "ci_low": est.low, "ci_high": est.high}
+        verdict = improvement_verdict(a, b, est.low, est.high)
+        table.rows.append(Row("", [Cell(a), Cell(b), Cell(_ci_text(est), est.point),
+                                   Cell(verdict), Cell(str(len(tasks)))]))
+        record |= {"p_improvement": est.point, "ci_low": est.low, "ci_high": est.high,
+                   "verdict": verdict}
         table.records.append({**record, "tasks": len(tasks)})
     table.notes = [
         "P(A > B): probability that a random run of A beats a random run of B on a task "
         "(ties count 1/2), averaged over the tasks on which both have finished runs "
         "(rliable's probability of improvement). 0.5 = no difference.",
         f"95% CIs: stratified bootstrap, A and B resampled independently, {reps} replications.",
+        "Verdict: 'A ahead' when the interval lies wholly above 0.5, 'B ahead' when wholly "
+        "below, else 'undecided' (more seeds decide it).",
     ]
     if single:
         table.notes.append(

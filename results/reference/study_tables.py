@@ -139,15 +139,17 @@ AGAINST = ("td3", "sac")
 
 def improvement_table(csv: Path) -> str:
     """P(A > B) with its 95% stratified-bootstrap interval for each AEAP setting A against
-    td3 and sac, the report's improvement table; the pairs the report has (an arm without runs
+    td3 and sac, and the report's verdict on it (A ahead, B ahead, undecided): the report's
+    improvement table; the pairs the report has (an arm without runs
     yet has none)."""
     pairs = pd.read_csv(csv / "improvement.csv").dropna(subset=["p_improvement"])
     pairs = pairs[pairs.algorithm_a.str.startswith("aeap") & pairs.algorithm_b.isin(AGAINST)]
     tasks = int(pairs.tasks.max()) if len(pairs) else 0
-    lines = [f"| {_tasks(tasks)}, {budget(csv)} steps | P(A > B) | 95% CI |", "|---|---|---|"]
+    lines = [f"| {_tasks(tasks)}, {budget(csv)} steps | P(A > B) | 95% CI | verdict |",
+             "|---|---|---|---|"]
     for r in pairs.sort_values(["algorithm_a", "algorithm_b"]).itertuples():
         lines.append(f"| {r.algorithm_a} > {r.algorithm_b} | {r.p_improvement:.2f} "
-                     f"| {_interval(r.ci_low, r.ci_high)} |")
+                     f"| {_interval(r.ci_low, r.ci_high)} | {r.verdict} |")
     return "\n".join(lines) + "\n"
 
 

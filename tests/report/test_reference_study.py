@@ -324,7 +324,9 @@ def test_the_docs_improvement_table_is_the_reports(study) -> None:
         assert theirs.p_improvement == pytest.approx(p, abs=1e-9), (a, b)
         ci = ("no CI: 1 run" if np.isnan(theirs.ci_low)
               else f"[{theirs.ci_low:.2f}, {theirs.ci_high:.2f}]")
-        assert doc[f"{a} > {b}"] == [f"{p:.2f}", ci]
+        verdict = ("undecided" if np.isnan(theirs.ci_low) or theirs.ci_low <= 0.5 <= theirs.ci_high
+                   else f"{a} ahead" if theirs.ci_low > 0.5 else f"{b} ahead")
+        assert doc[f"{a} > {b}"] == [f"{p:.2f}", ci, verdict]
 
 
 def test_the_docs_prune_tables_are_the_event_files(study) -> None:

@@ -152,6 +152,8 @@ def test_aggregate_and_improvement(module_results: Path, tmp_path: Path) -> None
     assert list(zip(poi["algorithm_a"], poi["algorithm_b"], strict=True)) == [("aeap", "td3")]
     assert poi["ci_low"][0] <= poi["p_improvement"][0] <= poi["ci_high"][0]
     assert poi["p_improvement"][0] > 0.5
+    expected = "aeap ahead" if poi["ci_low"][0] > 0.5 else "undecided"
+    assert poi["verdict"][0] == expected
 
 
 def test_an_algorithm_with_no_finished_run_leaves_the_aggregate_to_the_others(
@@ -240,6 +242,16 @@ def test_spread_text_shows_one_value_alone() -> None:
     assert (one.n, one.mean, one.std, one.text) == (1, 7.0, 0.0, "7.0")
     none = spread([float("nan")], ".1f")
     assert none.n == 0 and none.value is None and np.isnan(none.mean) and np.isnan(none.std)
+
+
+def test_the_improvement_verdict_reads_the_interval_against_one_half() -> None:
+    from benchsuite.report.tables import improvement_verdict
+
+    assert improvement_verdict("aeap", "td3", 0.61, 0.97) == "aeap ahead"
+    assert improvement_verdict("aeap", "td3", 0.02, 0.44) == "td3 ahead"
+    assert improvement_verdict("aeap", "td3", 0.31, 0.74) == "undecided"
+    assert improvement_verdict("aeap", "td3", 0.5, 0.9) == "undecided"  # 0.5 is no difference
+    assert improvement_verdict("aeap", "td3", float("nan"), float("nan")) == "undecided"
 
 
 def test_chosen_pairs_and_unknown_pair(module_results: Path, tmp_path: Path) -> None:

@@ -26,6 +26,7 @@ LABEL_COLUMNS = {
     "algorithm",
     "algorithm_a",
     "algorithm_b",
+    "verdict",  # improvement: what the interval decides (A ahead, B ahead, undecided)
     "base_algorithm",  # equal_compute: the algorithm of the task's shortest run
     "score",
     "unfair_reason",
