@@ -48,7 +48,12 @@ from benchsuite.report.tables import (
     fmt_number,
     spread,
 )
-from benchsuite.report.timing import CellConditions, timing_conditions, usual_cpu
+from benchsuite.report.timing import (
+    CellConditions,
+    runs_elsewhere,
+    timing_conditions,
+    usual_cpu,
+)
 from benchsuite.store.results import Metric
 
 BUDGET_MULTIPLES: tuple[int, ...] = (1, 2, 4)
@@ -200,9 +205,7 @@ def _cell_text(cell: CellAtBudget, goal: bool) -> tuple[str, float | None]:
 
 def _other_cpu(cond: CellConditions | None, usual: str | None) -> bool:
     """Whether some run of the cell trained on another CPU model than most of the task's."""
-    if cond is None or usual is None:
-        return False
-    return any(models and set(models) != {usual} for models in cond.run_cpus)  # SPLIT: any
+    return cond is not None and bool(runs_elsewhere(cond, usual))
 
 
 def _budget_label(multiple: int, value: float) -> str:

@@ -177,6 +177,15 @@ def usual_cpu(cells: Iterable[CellConditions]) -> str | None:
     return first if most > second else SPLIT
 
 
+def runs_elsewhere(cell: CellConditions, usual: str | None) -> list[tuple[str, ...]]:
+    """The CPU models of each of ``cell``'s runs that trained, all or in part, on another model
+    than ``usual`` (:func:`usual_cpu`): none when ``usual`` is None, every run with a known CPU
+    when it is :data:`SPLIT`."""
+    if usual is None:
+        return []
+    return [m for m in cell.run_cpus if m and (usual == SPLIT or set(m) != {usual})]
+
+
 def unfair_reason(
     cell: CellConditions,
     best_share: tuple[float, str],
@@ -187,20 +196,18 @@ def unfair_reason(
     crowded (co-runners, method) cell of its task, or with the CPU model that trained most of
     the task's runs (``usual``, see :func:`usual_cpu`), or None."""
     reasons = []
-    if usual == SPLIT:
-        if any(cell.run_cpus):
-            reasons.append(
-                f"other CPU: the task's runs split evenly between CPU models; this cell's "
-                f"trained on {', '.join(cell.cpus)}"
-            )
-    elif usual is not None:
-        elsewhere = [models for models in cell.run_cpus if models and set(models) != {usual}]
-        if elsewhere:
-            others = ", ".join(m for m in cell.cpus if m != usual)
-            reasons.append(
-                f"other CPU: {len(elsewhere)} of {cell.runs} runs trained on {others} "
-                f"(most of the task's runs: {usual})"
-            )
+    elsewhere = runs_elsewhere(cell, usual)
+    if elsewhere and usual == SPLIT:
+        reasons.append(
+            f"other CPU: the task's runs split evenly between CPU models; this cell's "
+            f"trained on {', '.join(cell.cpus)}"
+        )
+    elif elsewhere:
+        others = ", ".join(m for m in cell.cpus if m != usual)
+        reasons.append(
+            f"other CPU: {len(elsewhere)} of {cell.runs} runs trained on {others} "
+            f"(most of the task's runs: {usual})"
+        )
     share, other = best_share
     if (
         np.isfinite(cell.cpu_share)

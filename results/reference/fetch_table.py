@@ -12,7 +12,8 @@ One row per algorithm folder under ``RESULTS/FetchReach-v4`` (the report's label
 success rate first: seeds, the final success rate (mean of each run's last 3 evaluations; mean
 ± std over the seeds), each seed's first evaluation at success >= 0.9, and the training CPU
 seconds per run; where the rows' runs trained on more than one CPU model, a last column names
-each row's (a CPU-second of another CPU is another unit). TITLE (default ``FetchReach-v4``) heads the table's first column. ``--write``
+each row's (a CPU-second of another CPU is another unit). TITLE (default ``FetchReach-v4``)
+heads the table's first column. ``--write``
 replaces the table between ``<!-- fetch-table TITLE -->`` and ``<!-- /fetch-table -->`` in the
 doc. tests/report/test_reference_study.py checks the doc's tables against the runs
 independently of this script.
@@ -52,13 +53,14 @@ def table(results: Path, title: str) -> str:
         runs = sorted(algo_dir.glob("seed-*"))
         finals, firsts, cpus, kinds = [], [], [], {}
         for run in runs:
-            kinds |= {kind: None for _, kind in read_summary(run).cpu_kinds()}
+            summary = read_summary(run)
+            kinds |= {kind: None for _, kind in summary.cpu_kinds()}
             lines = (run / "metrics.jsonl").read_text().splitlines()
             evals = [json.loads(line) for line in lines if line.strip()]
             finals.append(float(np.mean([e["eval_success_rate"] for e in evals[-3:]])))
             hit = [e["step"] for e in evals if e["eval_success_rate"] >= 0.9]
             firsts.append(f"{hit[0] // 1000}k" if hit else "never")
-            cpus.append(json.loads((run / "summary.json").read_text())["time_train_cpu_s"])
+            cpus.append(summary.time_train_cpu_s)
         final = f"{np.mean(finals):.2f} ± {np.std(finals):.2f}"
         cells = [str(len(runs)), final, ", ".join(firsts), _mean_std(cpus, ",.0f")]
         rows.append((-np.mean(finals), labels[algo_dir], cells, "; ".join(kinds)))

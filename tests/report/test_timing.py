@@ -16,11 +16,11 @@ from benchsuite.report.tables import UNFAIR_MARK, efficiency_table
 from benchsuite.report.timing import (
     CO_RUNNER_GAP_LIMIT,
     SHARE_RATIO_LIMIT,
+    SPLIT,
     CellConditions,
     timing_conditions,
     train_time,
     unfair_reason,
-    SPLIT,
     usual_cpu,
 )
 from benchsuite.store.results import cpu_kind
