@@ -133,14 +133,15 @@ def _tasks(count: float) -> str:
     return "1 task" if int(count) == 1 else f"{int(count)} tasks"
 
 
-AGAINST = ("td3", "sac")
-"""The baselines each AEAP setting is compared with seed by seed (Table 2's claim)."""
+AGAINST = ("td3", "sac", "gamid", "pmoe", "simba-table4")
+"""The baselines each AEAP setting is compared with seed by seed: Table 2's other columns
+(TD3, SAC, GAMID, PMOE, SimBa as the paper ran it), those with runs."""
 
 
 def improvement_table(csv: Path) -> str:
     """P(A > B) with its 95% stratified-bootstrap interval for each AEAP setting A against
-    td3 and sac, and the report's verdict on it (A ahead, B ahead, undecided): the report's
-    improvement table; the pairs the report has (an arm without runs
+    each baseline of `AGAINST` with runs, and the report's verdict on it (A ahead, B ahead,
+    undecided): the report's improvement table; the pairs the report has (an arm without runs
     yet has none)."""
     pairs = pd.read_csv(csv / "improvement.csv").dropna(subset=["p_improvement"])
     pairs = pairs[pairs.algorithm_a.str.startswith("aeap") & pairs.algorithm_b.isin(AGAINST)]

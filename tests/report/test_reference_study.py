@@ -303,7 +303,8 @@ def test_the_docs_aggregate_table_is_the_reports(study) -> None:
 
 
 def test_the_docs_improvement_table_is_the_reports(study) -> None:
-    """docs/reproduction.md's table of P(AEAP > td3) and P(AEAP > sac): the report's
+    """docs/reproduction.md's table of P(AEAP > B) for B each of Table 2's baselines with runs
+    (td3, sac, gamid, pmoe, simba-table4): the report's
     improvement estimates with their intervals, and each point recomputed here from the run
     files: per task the share of (A run, B run) pairs where A's final score is higher (ties
     count half), averaged over the tasks both have."""
@@ -312,7 +313,7 @@ def test_the_docs_improvement_table_is_the_reports(study) -> None:
     report = pd.read_csv(out / "improvement.csv").set_index(["algorithm_a", "algorithm_b"])
     doc = {label: row for (_, label), row in _doc_tables("P(A > B)", spec.budget).items()}
     algorithms = {algo for _, algo in finals}
-    expected = {(a, b) for a in algorithms for b in ("td3", "sac")
+    expected = {(a, b) for a in algorithms for b in ("td3", "sac", "gamid", "pmoe", "simba-table4")
                 if a.startswith("aeap") and b in algorithms
                 and any((t, a) in finals and (t, b) in finals for t in MUJOCO)}
     assert set(doc) == {f"{a} > {b}" for a, b in expected}
