@@ -13,10 +13,10 @@ success rate first: seeds, the final success rate (mean of each run's last 3 eva
 ± std over the seeds), each seed's first evaluation at success >= 0.9, and the training CPU
 seconds per run; where the rows' runs trained on more than one CPU model, a last column names
 each row's (a CPU-second of another CPU is another unit). TITLE (default ``FetchReach-v4``)
-heads the table's first column. ``--write``
-replaces the table between ``<!-- fetch-table TITLE -->`` and ``<!-- /fetch-table -->`` in the
-doc. tests/report/test_reference_study.py checks the doc's tables against the runs
-independently of this script.
+heads the table's first column. ``--write`` replaces the table between
+``<!-- fetch-table TITLE -->`` and ``<!-- /fetch-table -->`` in the doc.
+tests/report/test_reference_study.py checks the doc's tables against the runs independently of
+this script.
 """
 
 from __future__ import annotations
